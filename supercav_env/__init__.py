@@ -1,0 +1,36 @@
+"""supercav-env: depth control of a supercavitating vehicle as a Gymnasium environment.
+
+Importing the package registers ``SupercavDepth-v0`` (idempotently)::
+
+    import gymnasium as gym
+    import supercav_env
+
+    env = gym.make("SupercavDepth-v0")
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
+
+import gymnasium as gym
+
+from .env import SupercavDepthEnv
+from .params import VehicleParams
+
+try:
+    __version__ = version("supercav-env")
+except PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "0+unknown"
+
+ENV_ID = "SupercavDepth-v0"
+
+__all__ = ["ENV_ID", "SupercavDepthEnv", "VehicleParams", "register_envs", "__version__"]
+
+
+def register_envs() -> None:
+    """Register the environment ids with Gymnasium; calling it again changes nothing."""
+    if ENV_ID not in gym.registry:
+        gym.register(id=ENV_ID, entry_point="supercav_env.env:SupercavDepthEnv")
+
+
+register_envs()

@@ -1,0 +1,339 @@
+"""The physics core: pitch-plane dynamics of the paper, eqs. (3)-(16) and (22)-(24).
+
+One core serves the single environment, the vector environment and the analysis. Signs follow
+``shared/design/model.md`` §1: altitude y up positive (users see depth h = −y), k (rudder)
+positive nose-up, G the weight not carried by buoyancy, downward.
+
+Equations (3)-(7), altitude convention, constant speed v::
+
+    m v Θ̇  = A^d k + A^α α + A^ω ω_z − G          (3)
+    J_z ω̇_z = M^d k + M^α(α) α + M^ω ω_z           (4)
+    θ̇ = ω_z                                        (5)
+    ẏ = v Θ                                         (6)
+    α = θ − Θ                                       (7)
+
+The state of a batch of N vehicles is an array of shape (N_STATE, N) whose rows are
+``STATE_NAMES``: altitude y (m), pitch θ (rad), angle of attack α (rad), pitch rate ω_z (rad/s),
+head-rudder deflection k (rad), weight G (N) and speed v (m/s).
+
+A step holds the rudder command over one control period (zero-order hold). While the whole
+step stays in the linear regime (|α| ≤ α_S throughout, first-order servo, one weight-ramp
+segment) it is advanced exactly: matrix exponential of the system augmented with the command
+and the ramp rate as constant inputs, computed once per configuration. Otherwise (α beyond α_S
+at any 1 ms sample of the step, a rate-limited servo, a ramp segment ending inside the step)
+the step is integrated by classical RK4 with sub-steps of at most 1 ms, with the servo and the
+weight taken from their exact solutions.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from typing import Union
+
+import numpy as np
+import scipy.linalg
+
+from .params import VehicleParams
+
+ArrayLike = Union[float, np.ndarray]
+
+STATE_NAMES = ("altitude", "theta", "alpha", "omega", "rudder", "weight", "speed")
+Y, THETA, ALPHA, OMEGA, RUDDER, WEIGHT, SPEED = range(len(STATE_NAMES))
+N_STATE = len(STATE_NAMES)
+
+MAX_SUBSTEP = 1e-3
+"""s: longest RK4 sub-step, and the spacing of the α samples that decide the regime."""
+
+
+@dataclass(frozen=True)
+class Coefficients:
+    """Dimensional combined coefficients of eqs. (8)-(13), SI units.
+
+    Attributes are floats, or arrays when ``speed`` is an array.
+    """
+
+    A_d: ArrayLike  # A^d, N/rad, eq. (8)
+    A_alpha: ArrayLike  # A^α, N/rad, eq. (9)
+    A_omega: ArrayLike  # A^ω, N·s/rad, eq. (10) corrected (model.md §3.2)
+    M_d: ArrayLike  # M^d, N·m/rad, eq. (11)
+    M_alpha_s: ArrayLike  # M^α for |α| ≤ α_S, N·m/rad, eq. (12)
+    M_alpha_b: ArrayLike  # M^α for |α| > α_S, N·m/rad, eq. (12)
+    M_omega: ArrayLike  # M^ω, N·m·s/rad, eq. (13)
+
+
+def coefficients(params: VehicleParams, speed: ArrayLike | None = None) -> Coefficients:
+    """The combined coefficients at ``speed`` (m/s; default ``params.speed``), eqs. (8)-(13)."""
+    v = params.speed if speed is None else speed
+    rho, L, A_d, A_b = params.water_density, params.length, params.cavitator_area, params.body_area
+    q = 0.5 * rho * v * v  # dynamic pressure, Pa
+    return Coefficients(
+        A_d=q * A_d * params.lift_rudder,  # (8)
+        A_alpha=q * A_b * params.lift_alpha,  # (9)
+        A_omega=0.5 * rho * v * L * A_b * params.lift_omega,  # (10), corrected: v, not v²
+        M_d=q * A_d * L * params.moment_rudder,  # (11)
+        M_alpha_s=q * A_b * L * params.moment_alpha_stable,  # (12), |α| ≤ α_S
+        M_alpha_b=q * A_b * L * params.moment_alpha_beyond,  # (12), |α| > α_S
+        M_omega=0.5 * rho * v * L * L * A_b * params.moment_omega,  # (13)
+    )
+
+
+def trim(
+    params: VehicleParams, weight: ArrayLike | None = None, speed: ArrayLike | None = None
+) -> tuple[ArrayLike, ArrayLike]:
+    """Balanced angle of attack α_0 and rudder k_0 (rad), eqs. (14)-(15), linear regime.
+
+    ``weight`` is G in N (default G_0 = m g), ``speed`` v in m/s (default ``params.speed``).
+    """
+    c = coefficients(params, speed)
+    G = params.initial_weight if weight is None else weight
+    den = c.A_alpha * c.M_d - c.A_d * c.M_alpha_s
+    return G * c.M_d / den, -G * c.M_alpha_s / den  # (14), (15)
+
+
+def d_min(params: VehicleParams, alpha: ArrayLike, speed: ArrayLike | None = None) -> ArrayLike:
+    """The least rudder that stops α from growing once |α| > α_S, eq. (16), rad."""
+    c = coefficients(params, speed)
+    return -c.M_alpha_b / c.M_d * alpha
+
+
+class WeightRamp:
+    """The weight ramp of eqs. (22)-(24) as piecewise-linear segments (``params.weight_ramp``).
+
+    G(t) = G_0 − drop(t): during segment i the weight falls at k_G,i N/s; after the last it stays.
+    """
+
+    def __init__(self, segments: tuple[tuple[float, float], ...]) -> None:
+        durations = np.array([d for d, _ in segments], dtype=float)
+        self.rates = np.array([r for _, r in segments], dtype=float)
+        self.starts = np.concatenate(([0.0], np.cumsum(durations)[:-1]))
+        self.ends = self.starts + durations
+        self.drops = np.concatenate(([0.0], np.cumsum(durations[:-1] * self.rates[:-1])))
+        self.finite_ends = self.ends[np.isfinite(self.ends)]
+        self.single = len(segments) == 1 and not self.finite_ends.size
+
+    def _segment(self, t: np.ndarray) -> np.ndarray:
+        return np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.starts) - 1)
+
+    def drop(self, time: ArrayLike) -> ArrayLike:
+        """G_0 − G(t), N: the weight burnt off by time t (s)."""
+        t = np.asarray(time, dtype=float)
+        if self.single:
+            out = self.rates[0] * t
+        else:
+            i = self._segment(t)
+            out = self.drops[i] + self.rates[i] * (np.minimum(t, self.ends[i]) - self.starts[i])
+        return out if out.ndim else float(out)
+
+    def rate(self, time: ArrayLike) -> ArrayLike:
+        """k_G (N/s) in force at time t (s); 0 after the last segment ends."""
+        t = np.asarray(time, dtype=float)
+        if self.single:
+            out = np.full(t.shape, self.rates[0])
+        else:
+            i = self._segment(t)
+            out = np.where(t < self.ends[i], self.rates[i], 0.0)
+        return out if out.ndim else float(out)
+
+
+@functools.lru_cache(maxsize=64)
+def weight_ramp(params: VehicleParams) -> WeightRamp:
+    """The ``WeightRamp`` of ``params`` (cached per configuration)."""
+    return WeightRamp(params.weight_ramp)
+
+
+def weight(params: VehicleParams, time: ArrayLike) -> ArrayLike:
+    """G(t) = G_0 − k_G t while each ramp segment lasts, N, eqs. (22)-(24)."""
+    return params.initial_weight - weight_ramp(params).drop(time)
+
+
+def state_matrices(
+    params: VehicleParams, speed: float | None = None, servo: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
+    """Continuous-time linear model of eqs. (3)-(7) with M^α = M^α_s, as (A, B).
+
+    States: altitude y, θ, α, ω_z, and with ``servo`` the rudder deflection k (first-order lag,
+    time constant t_conv/3). Inputs: the rudder (the command when ``servo``, else the deflection
+    itself), rad, and the weight G, N. Θ = θ − α is eliminated through eq. (7).
+    """
+    v = params.speed if speed is None else float(speed)
+    c = coefficients(params, v)
+    m, J = params.mass, params.inertia
+    mv = m * v
+    n = 5 if servo else 4
+    A = np.zeros((n, n))
+    B = np.zeros((n, 2))
+    A[Y, THETA], A[Y, ALPHA] = v, -v  # (6), (7): ẏ = v (θ − α)
+    A[THETA, OMEGA] = 1.0  # (5)
+    # α̇ = θ̇ − Θ̇, with Θ̇ from (3)
+    A[ALPHA, ALPHA] = -c.A_alpha / mv
+    A[ALPHA, OMEGA] = 1.0 - c.A_omega / mv
+    B[ALPHA, 1] = 1.0 / mv
+    A[OMEGA, ALPHA] = c.M_alpha_s / J  # (4)
+    A[OMEGA, OMEGA] = c.M_omega / J
+    rudder_alpha, rudder_omega = -c.A_d / mv, c.M_d / J
+    if servo:
+        A[ALPHA, RUDDER], A[OMEGA, RUDDER] = rudder_alpha, rudder_omega
+        tau = params.servo_time_constant
+        A[RUDDER, RUDDER], B[RUDDER, 0] = -1.0 / tau, 1.0 / tau
+    else:
+        B[ALPHA, 0], B[OMEGA, 0] = rudder_alpha, rudder_omega
+    return A, B
+
+
+@functools.lru_cache(maxsize=64)
+def _exact_step_matrix(params: VehicleParams, control_period: float) -> tuple[np.ndarray, int]:
+    """Stacked map from z = [y, θ, α, ω, k, G, k_c, k_G] to the state after one period
+    (first 6 rows) and to α at each of the n_sub interior samples (rows 6 onward)."""
+    A, B = state_matrices(params, servo=True)
+    # Augmented generator of [y, θ, α, ω, k, G, k_c, k_G]: Ġ = −k_G, k̇_c = 0, k̇_G = 0.
+    M = np.zeros((8, 8))
+    M[:5, :5] = A
+    M[:5, 5] = B[:, 1]  # weight enters as a state
+    M[:5, 6] = B[:, 0]  # command
+    M[5, 7] = -1.0
+    n_sub = max(1, math.ceil(control_period / MAX_SUBSTEP - 1e-9))
+    E_sub = scipy.linalg.expm(M * (control_period / n_sub))
+    rows = []
+    E = np.eye(8)
+    for _ in range(n_sub):
+        E = E_sub @ E
+        rows.append(E[ALPHA])
+    E_full = scipy.linalg.expm(M * control_period)  # exact at the period, not the product
+    P = np.vstack([E_full[:6], np.array(rows)])
+    P.setflags(write=False)
+    return P, n_sub
+
+
+class Plant:
+    """Discrete-time plant for one configuration: ``params`` and the control period (s).
+
+    ``step`` advances a batch over one control period with the rudder command held (ZOH).
+    """
+
+    def __init__(self, params: VehicleParams, control_period: float) -> None:
+        if not (isinstance(control_period, (int, float)) and math.isfinite(control_period)
+                and control_period > 0):
+            raise ValueError(f"control_period must be a finite number > 0 s, got {control_period!r}")
+        self.params = params
+        self.control_period = float(control_period)
+        self.coefficients = coefficients(params)
+        self._P, self._n_sub = _exact_step_matrix(params, self.control_period)
+        self.ramp = weight_ramp(params)
+        self._exact_ok = params.servo == "lag"
+        self._n_rk4 = max(1, math.ceil(self.control_period / MAX_SUBSTEP - 1e-9))
+
+    def initial_state(
+        self,
+        altitude: ArrayLike,
+        theta: ArrayLike,
+        alpha: ArrayLike,
+        omega: ArrayLike,
+        rudder: ArrayLike,
+        time: ArrayLike = 0.0,
+    ) -> np.ndarray:
+        """A (N_STATE, N) state from physical values (broadcast to a common N)."""
+        cols = np.broadcast_arrays(
+            *(np.atleast_1d(np.asarray(x, dtype=float)) for x in
+              (altitude, theta, alpha, omega, rudder, time))
+        )
+        n = cols[0].shape[0]
+        state = np.empty((N_STATE, n))
+        for row, value in zip((Y, THETA, ALPHA, OMEGA, RUDDER), cols[:5]):
+            state[row] = value
+        state[WEIGHT] = weight(self.params, cols[5])
+        state[SPEED] = self.params.speed
+        return state
+
+    def step(
+        self, state: np.ndarray, command: np.ndarray, time: np.ndarray, *, method: str = "auto"
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Advance one control period.
+
+        Args:
+            state: (N_STATE, N) state at the start of the step (not modified).
+            command: (N,) rudder command k_c, rad, held over the step.
+            time: (N,) time since launch at the start of the step, s (drives the weight ramp).
+            method: "auto" (exact where linear, RK4 elsewhere), "exact" or "rk4" (forced; for
+                tests that compare them).
+
+        Returns:
+            (new_state, alpha_peak): the (N_STATE, N) state one period later and the largest
+            |α| (rad) seen at the step's 1 ms samples and its two ends.
+        """
+        p = self.params
+        rate = np.broadcast_to(self.ramp.rate(time), command.shape)
+        new = np.empty_like(state)
+        if method == "rk4":
+            rk = np.ones(command.shape, dtype=bool)
+            peak = np.zeros(command.shape)
+        else:
+            z = np.vstack((state[:6], command[None, :], rate[None, :]))
+            out = self._P @ z
+            new[:6] = out[:6]
+            new[SPEED] = state[SPEED]
+            peak = np.maximum(np.abs(out[6:]).max(axis=0), np.abs(state[ALPHA]))
+            if method == "exact":
+                return new, peak
+            rk = (peak > p.alpha_limit) | (not self._exact_ok)
+            for end in self.ramp.finite_ends:
+                rk |= (time < end) & (end < time + self.control_period)
+        if rk.any():
+            idx = np.flatnonzero(rk)
+            new_rk, peak_rk = self._rk4(state[:, idx], command[idx],
+                                        np.broadcast_to(time, command.shape)[idx])
+            new[:, idx] = new_rk
+            peak[idx] = peak_rk
+        return new, peak
+
+    # --- the nonlinear path --------------------------------------------------------------------
+    def _servo(self, k0: np.ndarray, kc: np.ndarray, s: float) -> np.ndarray:
+        """Exact rudder deflection s seconds into the step (first-order lag or rate limit)."""
+        p = self.params
+        if p.servo == "lag":
+            return kc + (k0 - kc) * math.exp(-s / p.servo_time_constant)
+        reach = p.servo_rate_limit * s
+        return k0 + np.clip(kc - k0, -reach, reach)
+
+    def _derivatives(self, x: np.ndarray, k: np.ndarray, G: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """d/dt of [y, θ, α, ω] from eqs. (3)-(7) with the piecewise M^α of (12)."""
+        p = self.params
+        c = self.coefficients
+        _, theta, alpha, omega = x
+        M_alpha = np.where(np.abs(alpha) <= p.alpha_limit, c.M_alpha_s, c.M_alpha_b)  # (12)
+        path_rate = (c.A_d * k + c.A_alpha * alpha + c.A_omega * omega - G) / (p.mass * v)  # (3)
+        omega_dot = (c.M_d * k + M_alpha * alpha + c.M_omega * omega) / p.inertia  # (4)
+        return np.stack((v * (theta - alpha), omega, omega - path_rate, omega_dot))  # (6),(5),(7)
+
+    def _rk4(self, state: np.ndarray, command: np.ndarray, time: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray]:
+        p = self.params
+        n = self._n_rk4
+        h = self.control_period / n
+        x = state[:4].copy()
+        k0 = state[RUDDER]
+        v = state[SPEED]
+        drop = self.ramp.drop
+        G0 = state[WEIGHT] + drop(time)  # weight at launch along this ramp
+        peak = np.abs(x[ALPHA])
+
+        def inputs(s: float) -> tuple[np.ndarray, np.ndarray]:
+            return self._servo(k0, command, s), G0 - drop(time + s)
+
+        for i in range(n):
+            s = i * h
+            k_a, G_a = inputs(s)
+            k_b, G_b = inputs(s + 0.5 * h)
+            k_c, G_c = inputs(s + h)
+            d1 = self._derivatives(x, k_a, G_a, v)
+            d2 = self._derivatives(x + 0.5 * h * d1, k_b, G_b, v)
+            d3 = self._derivatives(x + 0.5 * h * d2, k_b, G_b, v)
+            d4 = self._derivatives(x + h * d3, k_c, G_c, v)
+            x = x + (h / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
+            peak = np.maximum(peak, np.abs(x[ALPHA]))
+        new = np.empty_like(state)
+        new[:4] = x
+        new[RUDDER], new[WEIGHT] = inputs(self.control_period)
+        new[SPEED] = v
+        return new, peak

@@ -1,0 +1,357 @@
+"""SupercavDepth-v0: hold the depth of a supercavitating vehicle with its head rudder."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import dynamics
+from .dynamics import ALPHA, OMEGA, RUDDER, SPEED, THETA, WEIGHT, Y, Plant
+from .params import (
+    CONTROL_PERIOD, EPISODE_TIME, OBSERVATION_BOUND, PAPER_CONTROL_PERIOD, TARGET_DEPTH,
+    RewardWeights,
+    StartDistribution, VehicleParams, rocket_weight_rate,
+)
+from .task import OBSERVATION_NAMES, TERMINATION_CAUSES, Task, steps_for
+
+SCENARIOS = ("cruise", "paper")
+STATE_OPTION_KEYS = ("depth", "theta", "alpha", "omega", "rudder")
+
+PAPER_BOOSTER_THRUST = 25e3  # N, Section 4 item 6
+PAPER_BOOSTER_IMPULSE = 220.0  # s, specific impulse, Section 4 item 6
+PAPER_BOOSTER_TIME = 0.5  # s, Section 4 item 6
+
+
+def scenario_params(scenario: str, params: VehicleParams) -> tuple[VehicleParams, float]:
+    """The vehicle and control period of a named scenario, built on ``params``.
+
+    "cruise": ``params`` as given, 20 ms control period. "paper": Section 4 as far as a
+    pitch-plane, constant-speed model allows: the booster's weight ramp for 0.5 s (eq. 23,
+    25 kN at I_sp 220 s: 113.6 N/s) then the water-ramjet sustainer's (eq. 24), 240 ms sampling,
+    20 ms rudder conversion. Not represented: the launch at 44 m/s (below supercavitation speed,
+    model.md §4), the thrust misalignment in the horizontal plane and the initial roll (out of
+    plane, model.md §3.10).
+    """
+    if scenario == "cruise":
+        return params, CONTROL_PERIOD
+    if scenario == "paper":
+        sustainer = params.weight_ramp[-1][1]
+        booster = rocket_weight_rate(PAPER_BOOSTER_THRUST, PAPER_BOOSTER_IMPULSE)
+        ramp = ((PAPER_BOOSTER_TIME, booster), (math.inf, sustainer))
+        return params.replace(weight_ramp=ramp), PAPER_CONTROL_PERIOD
+    raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+
+
+def _positive(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise TypeError(f"{name} must be a number, got {value!r}")
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return float(value)
+
+
+class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
+    """
+    ## Description
+
+    Depth control of a supercavitating underwater vehicle in the pitch plane, after "Studies on
+    Fixed-depth Control of Supercavitating Vehicles" (Acta Automatica Sinica 2010), eqs. (3)-(13).
+    The vehicle cruises at 200 m/s inside its cavity; fuel burns, so the weight G falls (eqs.
+    22-24) and the vehicle drifts upward unless the controller integrates. The head rudder (the
+    cavitator) is the only control, through a servo with the paper's 20 ms conversion time. The
+    angle of attack must stay within ±α_S (1.5°): beyond it the fins leave the flow and the
+    vehicle turns statically unstable (eq. 12). The task: hold 2 m depth for the paper's 4 s.
+
+    The physics is in `supercav_env.dynamics` (SI units) and `shared/design/model.md`.
+
+    ## Action Space
+
+    `Box(-1, 1, (1,), float32)`: the head-rudder command about the nominal trim,
+    k_c = k_0 + a · k_auth (k_0 = 3.633° by eq. 15, k_auth = 5°), held for one control period.
+    Positive is nose-up. Finite actions outside [-1, 1] are clipped; NaN, inf or a shape other
+    than (1,) or () raise `ValueError`.
+
+    ## Observation Space
+
+    `Box(-10, 10, (7,), float32)`; physical = scale · obs + offset (`decode_observation`).
+    Each component is clipped to ±10, which the default scales reach only where an episode ends:
+
+    | Num | Name                 | Physical quantity                       | Unit  | Scale | Offset |
+    |-----|----------------------|-----------------------------------------|-------|-------|--------|
+    | 0   | depth_error          | h − h_c, depth below target              | m     | 0.5   | 0      |
+    | 1   | depth_rate           | ḣ = −vΘ                                  | m/s   | 1     | 0      |
+    | 2   | theta                | θ, pitch attitude                        | rad   | α_S   | 0      |
+    | 3   | alpha                | α, angle of attack                       | rad   | α_S   | 0      |
+    | 4   | omega                | ω_z, pitch rate                          | rad/s | 0.5   | 0      |
+    | 5   | rudder               | k, head-rudder deflection                | rad   | k_auth| k_0    |
+    | 6   | depth_error_integral | ∫(h − h_c) dt, clipped to ±5 m·s         | m·s   | 1     | 0      |
+
+    Scales and offsets are those of the nominal `params`. `observation_noise` adds Gaussian noise
+    of that standard deviation to each scaled component (the physics is unaffected).
+
+    ## Rewards
+
+    With r = Δt / 20 ms, e = h − h_c, a the action and α̂ the largest |α| within the step:
+
+        depth       = −min((e / 0.5 m)², 4) · r
+        alpha       = −clip((α̂/α_S − 0.6) / 0.4, 0, 1)² · r
+        rudder_rate = −0.01 · (a − a_prev)² · r
+        termination = −(steps left + 1) · (4 + 1 + 0.04) · r    on termination only
+
+    The reward is their sum; `info["reward_terms"]` holds each. The termination penalty is the
+    worst cost of every remaining step, so ending an episode early never pays. Weights:
+    `supercav_env.params.RewardWeights`.
+
+    ## Starting State
+
+    Trim at the target depth (α = θ = α_0 = 0.537° by eq. 14, ω = 0, rudder k_0), perturbed by
+    uniform draws: depth ±0.3 m, α ±0.1° with a level flight path (θ moves with α), ω
+    ±0.02 rad/s. `reset(options={"state": {...}})` sets any of `depth` (m), `theta`, `alpha`
+    (rad), `omega` (rad/s), `rudder` (rad) exactly; omitted keys take their trim values, so
+    `options={"state": {}}` starts exactly in trim.
+
+    ## Episode End
+
+    1. Termination "alpha_limit": |α| > α_S at any 1 ms sample of a step (if
+       `terminate_on_alpha_limit`, default True).
+    2. Termination "broach": the depth of the centre of gravity falls below the body radius.
+    3. Termination "depth_limit": the depth leaves target ± 5 m.
+    4. Truncation: at the first control instant at or after `episode_time` (default 4 s).
+
+    `info["termination"]` names the cause (None while running).
+
+    ## Arguments
+
+    ```python
+    >>> import gymnasium as gym
+    >>> import supercav_env
+    >>> env = gym.make("SupercavDepth-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape, obs.dtype
+    ((7,), dtype('float32'))
+
+    ```
+
+    | Parameter                  | Type          | Default          | Description                     |
+    |----------------------------|---------------|------------------|---------------------------------|
+    | `params`                   | VehicleParams | `VehicleParams()`| the vehicle (model.md §4)       |
+    | `scenario`                 | str           | `"cruise"`       | "cruise" or "paper" (Section 4) |
+    | `control_period`           | float, s      | 0.02 (paper 0.24)| zero-order-hold period          |
+    | `episode_time`             | float, s      | 4.0              | truncation time                 |
+    | `target_depth`             | float, m      | 2.0              | depth to hold                   |
+    | `terminate_on_alpha_limit` | bool          | True             | end at |α| > α_S                |
+    | `observation_noise`        | float         | 0.0              | std of noise on scaled obs      |
+    | `start`                    | StartDistribution | defaults     | start perturbation ranges       |
+    | `reward_weights`           | RewardWeights | defaults         | reward weights                  |
+    | `render_mode`              | None          | None             | rendering is not available yet  |
+
+    Info (a fresh dict every step, SI units): depth, depth_error, alpha, alpha_peak, theta,
+    omega, rudder, rudder_command, weight, speed, time, termination, reward_terms.
+
+    ## Vectorized environment
+
+    The physics core is batched (`supercav_env.dynamics.Plant.step` on (7, N) arrays); use
+    `gym.make_vec("SupercavDepth-v0", num_envs=N, vectorization_mode="sync")` for now.
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": [], "render_fps": int(round(1.0 / CONTROL_PERIOD))}
+
+    def __init__(
+        self,
+        params: VehicleParams | None = None,
+        scenario: str = "cruise",
+        control_period: float | None = None,
+        episode_time: float = EPISODE_TIME,
+        target_depth: float = TARGET_DEPTH,
+        terminate_on_alpha_limit: bool = True,
+        observation_noise: float = 0.0,
+        start: StartDistribution | None = None,
+        reward_weights: RewardWeights | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        if params is None:
+            params = VehicleParams()
+        if not isinstance(params, VehicleParams):
+            raise TypeError(f"params must be a VehicleParams, got {type(params).__name__}")
+        if not isinstance(scenario, str):
+            raise TypeError(f"scenario must be a str, one of {SCENARIOS}, got {scenario!r}")
+        params, default_period = scenario_params(scenario, params)
+        period = default_period if control_period is None else _positive(
+            "control_period", control_period)
+        episode_time = _positive("episode_time", episode_time)
+        target_depth = _positive("target_depth", target_depth)
+        if not isinstance(terminate_on_alpha_limit, (bool, np.bool_)):
+            raise TypeError(
+                f"terminate_on_alpha_limit must be a bool, got {terminate_on_alpha_limit!r}")
+        if isinstance(observation_noise, bool) or not isinstance(
+                observation_noise, (int, float, np.floating, np.integer)):
+            raise TypeError(f"observation_noise must be a number, got {observation_noise!r}")
+        if not (math.isfinite(observation_noise) and observation_noise >= 0):
+            raise ValueError(f"observation_noise must be finite and >= 0, got {observation_noise!r}")
+        if start is None:
+            start = StartDistribution()
+        if not isinstance(start, StartDistribution):
+            raise TypeError(f"start must be a StartDistribution, got {type(start).__name__}")
+        if reward_weights is None:
+            reward_weights = RewardWeights()
+        if not isinstance(reward_weights, RewardWeights):
+            raise TypeError(
+                f"reward_weights must be a RewardWeights, got {type(reward_weights).__name__}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes'] + [None]}, "
+                f"got {render_mode!r}")
+
+        self.params = params
+        self.scenario = scenario
+        self.control_period = period
+        self.episode_time = episode_time
+        self.target_depth = target_depth
+        self.terminate_on_alpha_limit = bool(terminate_on_alpha_limit)
+        self.observation_noise = float(observation_noise)
+        self.start = start
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": 1.0 / period}
+        self.plant = Plant(params, period)
+        self.task = Task(params, period, target_depth, steps_for(episode_time, period),
+                         reward_weights, self.terminate_on_alpha_limit)
+
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self.observation_space = spaces.Box(
+            -OBSERVATION_BOUND, OBSERVATION_BOUND, shape=(len(OBSERVATION_NAMES),),
+            dtype=np.float32)
+
+        self._state: np.ndarray | None = None
+        self._integral = np.zeros(1)
+        self._prev_action = np.zeros(1)
+        self._steps = 0
+
+    # --- helpers --------------------------------------------------------------------------------
+    def decode_observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
+        """Physical quantities (SI units) by name from a scaled observation (..., 7)."""
+        return self.task.decode(observation)
+
+    @property
+    def state(self) -> np.ndarray:
+        """Copy of the physical state as a (7,) array in the order of `dynamics.STATE_NAMES`."""
+        if self._state is None:
+            raise RuntimeError("call reset() before reading the state")
+        return self._state[:, 0].copy()
+
+    @property
+    def time(self) -> float:
+        """Time since launch, s."""
+        return self._steps * self.control_period
+
+    def _observation(self) -> np.ndarray:
+        if not np.isfinite(self._state).all():  # never silently clip a NaN or inf away
+            raise FloatingPointError(f"the physics produced a non-finite state {self._state[:, 0]}")
+        obs = self.task.observe(self._state, self._integral)[0]
+        if self.observation_noise:
+            obs = obs + self.observation_noise * self.np_random.standard_normal(obs.shape)
+            obs = np.clip(obs, -OBSERVATION_BOUND, OBSERVATION_BOUND)
+        return obs.astype(np.float32)
+
+    def _info(self, command: float, alpha_peak: float, termination: str | None,
+              reward_terms: dict[str, float]) -> dict[str, Any]:
+        s = self._state[:, 0]
+        depth = -float(s[Y])
+        return {
+            "depth": depth,
+            "depth_error": depth - self.target_depth,
+            "alpha": float(s[ALPHA]),
+            "alpha_peak": float(alpha_peak),
+            "theta": float(s[THETA]),
+            "omega": float(s[OMEGA]),
+            "rudder": float(s[RUDDER]),
+            "rudder_command": float(command),
+            "weight": float(s[WEIGHT]),
+            "speed": float(s[SPEED]),
+            "time": self.time,
+            "termination": termination,
+            "reward_terms": reward_terms,
+        }
+
+    def _start_state(self, options: dict[str, Any] | None) -> dict[str, float]:
+        task = self.task
+        trim_state = {"depth": self.target_depth, "theta": task.alpha_0, "alpha": task.alpha_0,
+                      "omega": 0.0, "rudder": task.k_0}
+        if options is None:
+            options = {}
+        if not isinstance(options, dict):
+            raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
+        unknown = set(options) - {"state"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: ['state']")
+        if "state" in options:
+            given = options["state"]
+            if not isinstance(given, dict):
+                raise TypeError(f"options['state'] must be a dict, got {type(given).__name__}")
+            bad = set(given) - set(STATE_OPTION_KEYS)
+            if bad:
+                raise ValueError(f"unknown options['state'] key(s) {sorted(bad)}; "
+                                 f"allowed: {list(STATE_OPTION_KEYS)}")
+            out = dict(trim_state)
+            for key, value in given.items():
+                if isinstance(value, bool) or not isinstance(
+                        value, (int, float, np.floating, np.integer)):
+                    raise TypeError(f"options['state']['{key}'] must be a number, got {value!r}")
+                if not math.isfinite(value):
+                    raise ValueError(f"options['state']['{key}'] must be finite, got {value!r}")
+                out[key] = float(value)
+            if out["depth"] < 0:
+                raise ValueError(f"options['state']['depth'] must be >= 0 m, got {out['depth']!r}")
+            return out
+        d = self.start
+        u = self.np_random.uniform(-1.0, 1.0, size=3)
+        alpha = task.alpha_0 + u[1] * d.alpha
+        return {"depth": self.target_depth + u[0] * d.depth, "theta": alpha, "alpha": alpha,
+                "omega": u[2] * d.omega, "rudder": task.k_0}
+
+    # --- gymnasium API --------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        s = self._start_state(options)
+        self._state = self.plant.initial_state(
+            -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])
+        self._integral = np.zeros(1)
+        self._prev_action = np.array([(s["rudder"] - self.task.k_0) / self.params.rudder_authority])
+        self._steps = 0
+        zero_terms = {"depth": 0.0, "alpha": 0.0, "rudder_rate": 0.0, "termination": 0.0}
+        return self._observation(), self._info(s["rudder"], abs(s["alpha"]), None, zero_terms)
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._state is None:
+            raise RuntimeError("call reset() before step()")
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape not in ((1,), ()):
+            raise ValueError(f"action must have shape (1,) (or be a scalar), got shape {a.shape}")
+        a = a.reshape(1)
+        if not np.isfinite(a).all():
+            raise ValueError(f"action must be finite, got {a[0]!r}")
+        a = np.clip(a, -1.0, 1.0)
+        command = self.task.command(a)
+        time = np.array([self.time])
+        self._state, peak = self.plant.step(self._state, command, time)
+        self._steps += 1
+        self._integral = self.task.integrate_error(self._integral, self._state)
+        cause = self.task.termination(self._state, peak)
+        terminated = bool(cause[0] >= 0)
+        truncated = (not terminated) and self._steps >= self.task.n_steps
+        terms = self.task.reward_terms(self._state, peak, a, self._prev_action, cause >= 0,
+                                       np.array([self.task.n_steps - self._steps]))
+        self._prev_action = a
+        reward_terms = {k: float(v[0]) for k, v in terms.items()}
+        reward = float(sum(reward_terms.values()))
+        termination = TERMINATION_CAUSES[cause[0]] if terminated else None
+        info = self._info(command[0], peak[0], termination, reward_terms)
+        return self._observation(), reward, terminated, bool(truncated), info

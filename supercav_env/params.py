@@ -1,0 +1,237 @@
+"""Every default of the model, in one place, with unit and provenance.
+
+Source: ``shared/design/model.md`` §4 (the default vehicle, a documented component build-up:
+the paper gives almost no numbers) and the paper, "Studies on Fixed-depth Control of
+Supercavitating Vehicles", Acta Automatica Sinica 2010 (equation numbers are the paper's).
+
+Everything is SI inside: metres, seconds, kilograms, newtons, radians.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+DEG = math.pi / 180.0  # rad per degree
+
+
+def water_ramjet_weight_rate(
+    fuel_flow: float, fuel_density: float, water_density: float, gravity: float
+) -> float:
+    """k_G of a water-ramjet whose tank refills with sea water, eq. (24), N/s."""
+    return fuel_flow * gravity * (fuel_density - water_density) / fuel_density
+
+
+def rocket_weight_rate(thrust: float, specific_impulse: float) -> float:
+    """k_G of a rocket, eq. (23) k_G = ṁ_f g with ṁ_f = T / (I_sp g): k_G = T / I_sp, N/s.
+
+    The paper's booster (25 kN, I_sp 220 s) gives 113.6 N/s.
+    """
+    return thrust / specific_impulse
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """The pitch-plane vehicle of eqs. (3)-(13): a 200 mm, 100 kg body cruising at 200 m/s.
+
+    Each field gives its unit and its provenance ("paper" for a number the paper prints,
+    "estimate" for model.md §4's component build-up). Construction validates every field and
+    the trim (|α_0| < α_S); an invalid value raises ``ValueError`` naming the field.
+
+    Replace fields with ``dataclasses.replace(params, speed=180.0)`` or ``params.replace(...)``.
+    """
+
+    speed: float = 200.0
+    """v, m/s: cruise speed, held constant (paper assumption 5; model.md §3.10 reads the garbled
+    Section 4 item 5 as 200 m/s)."""
+    water_density: float = 1025.0
+    """ρ, kg/m³: sea water."""
+    cavitation_number: float = 0.00581
+    """σ, -: natural cavity at 2 m depth, 2(p_atm + ρgh − p_v)/(ρv²) with p_v = 2.34 kPa (eq. 2).
+    Used for the cavity outline (rendering); the coefficients below already include it."""
+    mass: float = 100.0
+    """m, kg: paper, Section 4 item 1."""
+    gravity: float = 9.81
+    """g, m/s²."""
+    length: float = 2.0
+    """L, m: body length, estimate."""
+    inertia: float = 25.0
+    """J_z, kg·m²: pitch moment of inertia, estimate (radius of gyration L/4)."""
+    cavitator_area: float = 3.0663e-4
+    """A_d, m²: disk cavitator (the head rudder) of radius 9.88 mm, estimate (model.md §3.9)."""
+    body_area: float = 3.1416e-2
+    """A_b, m²: body cross-section, radius 0.100 m (paper: calibre 200 mm)."""
+    lift_rudder: float = 0.82476
+    """C_D^d, 1/rad on A_d, eq. (8): cavitator lift slope 0.82(1+σ), estimate."""
+    lift_alpha: float = 0.10805
+    """C_D^α, 1/rad on A_b, eq. (9): fins and cavitator, estimate."""
+    lift_omega: float = 0.03267
+    """C_D^ω, - on A_b per unit ωL/v, eq. (10) as corrected in model.md §3.2, estimate."""
+    moment_rudder: float = 0.49486
+    """m_d^d, 1/rad on A_d L, eq. (11): cavitator 1.20 m ahead of the CG, estimate."""
+    moment_alpha_stable: float = -0.03267
+    """m_bs^α, 1/rad on A_b L, eq. (12) for |α| ≤ α_S: fins in the flow, statically stable."""
+    moment_alpha_beyond: float = 0.00483
+    """m_bb^α, 1/rad on A_b L, eq. (12) for |α| > α_S: fins lost, statically unstable."""
+    moment_omega: float = -0.01696
+    """m_b^ω, - on A_b L² per unit ω/v, eq. (13): pitch damping, estimate."""
+    alpha_limit: float = 1.5 * DEG
+    """α_S, rad: edge of the linear, fins-in-cavity regime, estimate (1.5°)."""
+    fuel_flow: float = 1.0
+    """ṁ_f, kg/s: water-ramjet sustainer fuel flow, estimate."""
+    fuel_density: float = 1800.0
+    """ρ_f, kg/m³: hydro-reactive metal fuel, estimate."""
+    weight_ramp: tuple[tuple[float, float], ...] | None = None
+    """Weight ramp of eqs. (22)-(24) as segments ``((duration s, k_G N/s), ...)``: the weight G
+    falls at k_G during each segment in turn and stays constant after the last. ``None`` (the
+    default) means one endless segment with k_G from eq. (24) and the fields above, 4.224 N/s.
+    The paper's booster: ``((0.5, rocket_weight_rate(25e3, 220.0)), (math.inf, 4.224))``."""
+    rudder_conversion_time: float = 0.020
+    """t_conv, s: head-rudder limit-to-limit conversion time (paper, Section 4 item 10)."""
+    rudder_authority: float = 5.0 * DEG
+    """k_auth, rad: command range about the trim, k_c = k_0 ± k_auth. Estimate: large enough that
+    full rudder from trim overshoots α_S (the constraint is the controller's job), small enough
+    to keep the cavitator in its linear range."""
+    servo: str = "lag"
+    """Head-rudder servo model: "lag" (first-order, time constant t_conv/3: 95 % of a full swing in
+    t_conv, keeps the plant linear) or "rate_limit" (|k̇| ≤ 2 k_auth / t_conv, model.md §6)."""
+
+    def __post_init__(self) -> None:
+        positive = (
+            "speed", "water_density", "mass", "gravity", "length", "inertia", "cavitator_area",
+            "body_area", "alpha_limit", "fuel_density", "rudder_conversion_time",
+            "rudder_authority",
+        )
+        for name in dataclasses.fields(self):
+            value = getattr(self, name.name)
+            if name.name in ("weight_ramp", "servo"):
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise TypeError(
+                    f"VehicleParams.{name.name} must be a real number, got {value!r}"
+                )
+            if not math.isfinite(value):
+                raise ValueError(f"VehicleParams.{name.name} must be finite, got {value!r}")
+            if name.name in positive and value <= 0:
+                raise ValueError(f"VehicleParams.{name.name} must be > 0, got {value!r}")
+        if self.cavitation_number < 0:
+            raise ValueError(
+                f"VehicleParams.cavitation_number must be >= 0, got {self.cavitation_number!r}"
+            )
+        if self.fuel_flow < 0:
+            raise ValueError(f"VehicleParams.fuel_flow must be >= 0, got {self.fuel_flow!r}")
+        if self.servo not in ("lag", "rate_limit"):
+            raise ValueError(
+                f"VehicleParams.servo must be 'lag' or 'rate_limit', got {self.servo!r}"
+            )
+        if self.weight_ramp is None:
+            rate = water_ramjet_weight_rate(
+                self.fuel_flow, self.fuel_density, self.water_density, self.gravity
+            )
+            object.__setattr__(self, "weight_ramp", ((math.inf, rate),))
+        object.__setattr__(self, "weight_ramp", _validated_ramp(self.weight_ramp))
+        # Trim feasibility, eq. (14): |α_0| < α_S at the initial weight G_0 = m g.
+        from .dynamics import trim  # local import: dynamics imports this module
+
+        alpha_0, _ = trim(self)
+        if not abs(alpha_0) < self.alpha_limit:
+            raise ValueError(
+                f"VehicleParams gives an infeasible trim: |alpha_0| = {abs(alpha_0):.6g} rad "
+                f"(eq. 14) must be < alpha_limit = {self.alpha_limit:.6g} rad; raise speed or "
+                f"lift, or lower mass"
+            )
+
+    @property
+    def initial_weight(self) -> float:
+        """G_0 = m g, N: the weight not carried by buoyancy at launch (minimal in the cavity)."""
+        return self.mass * self.gravity
+
+    @property
+    def body_radius(self) -> float:
+        """m: radius of the body cross-section A_b."""
+        return math.sqrt(self.body_area / math.pi)
+
+    @property
+    def servo_time_constant(self) -> float:
+        """τ = t_conv / 3, s: time constant of the first-order head-rudder servo."""
+        return self.rudder_conversion_time / 3.0
+
+    @property
+    def servo_rate_limit(self) -> float:
+        """rad/s: limit-to-limit (2 k_auth) in t_conv, for ``servo="rate_limit"``."""
+        return 2.0 * self.rudder_authority / self.rudder_conversion_time
+
+    def replace(self, **changes: object) -> "VehicleParams":
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+
+def _validated_ramp(ramp: object) -> tuple[tuple[float, float], ...]:
+    try:
+        segments = tuple((float(d), float(r)) for d, r in ramp)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"VehicleParams.weight_ramp must be a sequence of (duration s, k_G N/s) pairs, "
+            f"got {ramp!r}"
+        ) from None
+    if not segments:
+        raise ValueError("VehicleParams.weight_ramp must hold at least one segment, got ()")
+    for duration, rate in segments:
+        if not (duration > 0) or math.isnan(duration):
+            raise ValueError(
+                f"VehicleParams.weight_ramp durations must be > 0 (inf allowed), got {duration!r}"
+            )
+        if not math.isfinite(rate):
+            raise ValueError(f"VehicleParams.weight_ramp rates must be finite, got {rate!r}")
+    return segments
+
+
+# --- Task defaults of SupercavDepth-v0 (the environment's arguments) -----------------------------
+CONTROL_PERIOD = 0.02
+"""s: zero-order-hold control period of the default task (the paper samples at 0.24 s; 0.02 s is
+the rudder conversion time, a rate at which the short period (6.6 Hz) is well resolved)."""
+PAPER_CONTROL_PERIOD = 0.24
+"""s: the paper's pitch-control sampling period (Section 4 item 11)."""
+EPISODE_TIME = 4.0
+"""s: the paper's sailing time (Section 4 item 3)."""
+TARGET_DEPTH = 2.0
+"""m: the paper's firing depth, held (Section 4 item 2)."""
+DEPTH_BAND = 5.0
+"""m: the episode ends ("depth_limit") when the depth leaves target ± this band."""
+OBSERVATION_BOUND = 10.0
+"""-: every scaled observation component is clipped to ± this (the observation space's bounds);
+with the default scales it is reached only in states where the episode ends (5 m depth band)."""
+INTEGRAL_LIMIT = 5.0
+"""m·s: the running integral of depth error in the observation is clipped to ± this (a
+documented anti-windup of the observation itself, so it stays bounded)."""
+
+
+@dataclass(frozen=True)
+class StartDistribution:
+    """Uniform perturbations of the start about trim at the target depth (default task)."""
+
+    depth: float = 0.3
+    """m: depth offset drawn from U(−depth, +depth)."""
+    alpha: float = 0.1 * DEG
+    """rad: angle-of-attack offset drawn from U(−alpha, +alpha); the flight path starts level,
+    so θ moves with α (Θ = θ − α = 0)."""
+    omega: float = 0.02
+    """rad/s: pitch-rate offset drawn from U(−omega, +omega)."""
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Weights of the reward terms (see ``SupercavDepthEnv``'s docstring for the formula)."""
+
+    depth_scale: float = 0.5
+    """m: depth error that costs 1 per 20 ms."""
+    depth_cap: float = 4.0
+    """-: cap of the depth term per 20 ms (reached at 2 × depth_scale), keeps the reward bounded."""
+    alpha_margin: float = 0.6
+    """-: fraction of α_S above which |α| starts to cost."""
+    alpha_weight: float = 1.0
+    """-: cost per 20 ms when |α| reaches α_S."""
+    rudder_rate_weight: float = 0.01
+    """-: cost per 20 ms of a full-range (Δa = 1) change of action between steps."""
+
