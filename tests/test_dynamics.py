@@ -1,0 +1,183 @@
+"""The physics core against model.md §4-5 and against independent integrators."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from supercav_env import dynamics
+from supercav_env.dynamics import ALPHA, RUDDER, WEIGHT, Y, Plant
+from supercav_env.params import DEG, VehicleParams
+
+
+def test_dimensional_coefficients_model_md_section_4(params: VehicleParams) -> None:
+    c = dynamics.coefficients(params)
+    expected = {
+        "A_d": 5184.4, "A_alpha": 6.9587e4, "A_omega": 210.40, "M_d": 6221.3,
+        "M_alpha_s": -4.2081e4, "M_alpha_b": 6221.3, "M_omega": -218.46,
+    }
+    for name, value in expected.items():
+        assert getattr(c, name) == pytest.approx(value, rel=1e-3), name
+
+
+def test_coefficients_scale_with_speed(params: VehicleParams) -> None:
+    c, c2 = dynamics.coefficients(params), dynamics.coefficients(params, speed=100.0)
+    assert c2.A_d == pytest.approx(c.A_d / 4) and c2.M_alpha_s == pytest.approx(c.M_alpha_s / 4)
+    assert c2.A_omega == pytest.approx(c.A_omega / 2) and c2.M_omega == pytest.approx(c.M_omega / 2)
+
+
+def test_trim_eqs_14_15(params: VehicleParams) -> None:
+    alpha_0, k_0 = dynamics.trim(params)
+    assert math.degrees(alpha_0) == pytest.approx(0.5371, rel=1e-3)
+    assert math.degrees(k_0) == pytest.approx(3.6328, rel=1e-3)
+    # trim is an equilibrium of (3)-(4): zero path and pitch acceleration at G_0
+    c = dynamics.coefficients(params)
+    assert c.A_d * k_0 + c.A_alpha * alpha_0 - params.initial_weight == pytest.approx(0, abs=1e-9)
+    assert c.M_d * k_0 + c.M_alpha_s * alpha_0 == pytest.approx(0, abs=1e-9)
+    # half the weight, half the trim
+    a_half, _ = dynamics.trim(params, weight=params.initial_weight / 2)
+    assert a_half == pytest.approx(alpha_0 / 2)
+
+
+def test_d_min_eq_16(params: VehicleParams) -> None:
+    c = dynamics.coefficients(params)
+    assert dynamics.d_min(params, 0.03) == pytest.approx(-c.M_alpha_b / c.M_d * 0.03)
+
+
+def test_weight_ramp_segments() -> None:
+    p = VehicleParams(weight_ramp=((0.5, 100.0), (1.0, 10.0)))
+    t = np.array([0.0, 0.25, 0.5, 1.0, 1.5, 3.0])
+    expected = p.initial_weight - np.array([0.0, 25.0, 50.0, 55.0, 60.0, 60.0])
+    np.testing.assert_allclose(dynamics.weight(p, t), expected, rtol=0, atol=1e-12)
+    ramp = dynamics.weight_ramp(p)
+    np.testing.assert_array_equal(ramp.rate(t), [100.0, 100.0, 10.0, 10.0, 0.0, 0.0])
+
+
+def _rollout(plant: Plant, commands: np.ndarray, start: np.ndarray, method: str
+             ) -> tuple[np.ndarray, np.ndarray]:
+    state, states, peaks = start, [start[:, 0]], []
+    for i, k_c in enumerate(commands):
+        state, peak = plant.step(state, np.array([k_c]), np.array([i * plant.control_period]),
+                                 method=method)
+        states.append(state[:, 0])
+        peaks.append(peak[0])
+    return np.array(states), np.array(peaks)
+
+
+def _trim_start(plant: Plant, depth: float = 2.0) -> np.ndarray:
+    alpha_0, k_0 = dynamics.trim(plant.params)
+    return plant.initial_state(-depth, alpha_0, alpha_0, 0.0, k_0)
+
+
+@pytest.mark.parametrize("k_G, rise", [(4.224, 0.45), (113.7, 12.0)])
+def test_open_loop_rise_model_md_section_5(k_G: float, rise: float) -> None:
+    """Rudder frozen at k_0 for 4 s from exact trim: the vehicle climbs as the weight falls."""
+    plant = Plant(VehicleParams(weight_ramp=((math.inf, k_G),)), 0.02)
+    _, k_0 = dynamics.trim(plant.params)
+    states, _ = _rollout(plant, np.full(200, k_0), _trim_start(plant), "auto")
+    assert states[-1, Y] - states[0, Y] == pytest.approx(rise, rel=0.05)
+
+
+def _varying_commands(params: VehicleParams, n: int) -> np.ndarray:
+    _, k_0 = dynamics.trim(params)
+    rng = np.random.default_rng(7)
+    return k_0 + 0.8 * DEG * np.sin(np.arange(n) * 0.37) + rng.uniform(-0.3, 0.3, n) * DEG
+
+
+def test_exact_and_rk4_agree_in_the_linear_regime(params: VehicleParams) -> None:
+    plant = Plant(params, 0.02)
+    commands = _varying_commands(params, 200)
+    exact, peak_exact = _rollout(plant, commands, _trim_start(plant), "exact")
+    rk4, peak_rk4 = _rollout(plant, commands, _trim_start(plant), "rk4")
+    assert np.abs(exact[:, ALPHA]).max() < params.alpha_limit  # the run stays linear
+    assert np.abs(np.diff(exact[:, ALPHA])).max() > 1e-3  # and the action really varies it
+    assert np.abs(exact[:, Y] - rk4[:, Y]).max() < 1e-6
+    assert np.abs(exact[:, ALPHA] - rk4[:, ALPHA]).max() < 1e-7
+    assert np.abs(peak_exact - peak_rk4).max() < 1e-7
+    # "auto" takes the exact path here, bit for bit
+    auto, _ = _rollout(plant, commands, _trim_start(plant), "auto")
+    np.testing.assert_array_equal(auto, exact)
+
+
+def test_both_agree_with_solve_ivp(params: VehicleParams) -> None:
+    """An independent integration of eqs. (3)-(7) plus the first-order servo, by LSODA-class
+    adaptive RK (DOP853) at tight tolerance, the command held over each period."""
+    dt = 0.02
+    plant = Plant(params, dt)
+    commands = _varying_commands(params, 200)
+    c = dynamics.coefficients(params)
+    m, J, v, tau = params.mass, params.inertia, params.speed, params.servo_time_constant
+    k_G = params.weight_ramp[0][1]
+
+    def rhs(t: float, x: np.ndarray, k_c: float) -> list[float]:
+        y, theta, alpha, omega, k = x
+        G = params.initial_weight - k_G * t  # (22)
+        path_rate = (c.A_d * k + c.A_alpha * alpha + c.A_omega * omega - G) / (m * v)  # (3)
+        omega_dot = (c.M_d * k + c.M_alpha_s * alpha + c.M_omega * omega) / J  # (4)
+        return [v * (theta - alpha), omega, omega - path_rate, omega_dot, (k_c - k) / tau]
+
+    x = _trim_start(plant)[:5, 0]
+    ref = [x]
+    for i, k_c in enumerate(commands):
+        sol = solve_ivp(rhs, (i * dt, (i + 1) * dt), x, method="DOP853", args=(k_c,),
+                        rtol=1e-12, atol=1e-14)
+        x = sol.y[:, -1]
+        ref.append(x)
+    ref = np.array(ref)
+    exact, _ = _rollout(plant, commands, _trim_start(plant), "exact")
+    rk4, _ = _rollout(plant, commands, _trim_start(plant), "rk4")
+    for ours in (exact, rk4):
+        assert np.abs(ours[:, Y] - ref[:, 0]).max() < 1e-6
+        assert np.abs(ours[:, ALPHA] - ref[:, 2]).max() < 1e-7
+        assert np.abs(ours[:, RUDDER] - ref[:, 4]).max() < 1e-9
+    np.testing.assert_allclose(exact[:, WEIGHT], params.initial_weight - k_G * dt * np.arange(201))
+
+
+def test_a_step_beyond_alpha_limit_takes_the_nonlinear_path(params: VehicleParams) -> None:
+    """Full nose-up rudder from trim overshoots α_S inside the first 240 ms step (the peak is at
+    about 80 ms) although the linear map would be back inside at the step's end: the regime
+    check sees it at the 1 ms samples, and the RK4 path with the fins-lost moment of (12) shows
+    the divergence the linear map would hide."""
+    plant = Plant(params, 0.24)
+    start = _trim_start(plant)
+    alpha_0, k_0 = dynamics.trim(params)
+    command = np.array([k_0 + params.rudder_authority])
+    auto, peak = plant.step(start, command, np.zeros(1))
+    linear, _ = plant.step(start, command, np.zeros(1), method="exact")
+    assert peak[0] > params.alpha_limit
+    assert abs(linear[ALPHA, 0]) < params.alpha_limit  # the linear map: inside at the end
+    assert abs(auto[ALPHA, 0]) > 10 * params.alpha_limit  # statically unstable beyond α_S
+
+
+def test_batched_step_equals_one_at_a_time(params: VehicleParams) -> None:
+    plant = Plant(params, 0.02)
+    alpha_0, k_0 = dynamics.trim(params)
+    rng = np.random.default_rng(3)
+    n = 5
+    state = plant.initial_state(-2.0 + rng.uniform(-0.3, 0.3, n), alpha_0, alpha_0,
+                                rng.uniform(-0.05, 0.05, n), k_0)
+    command = k_0 + rng.uniform(-1, 1, n) * params.rudder_authority
+    time = rng.uniform(0, 3, n)
+    batch, peak = plant.step(state, command, time)
+    for i in range(n):
+        one, p1 = plant.step(state[:, i:i + 1], command[i:i + 1], time[i:i + 1])
+        np.testing.assert_allclose(one[:, 0], batch[:, i], rtol=1e-14, atol=1e-15)
+        assert p1[0] == pytest.approx(peak[i], rel=1e-14)
+
+
+def test_rate_limited_servo_moves_at_most_its_rate() -> None:
+    p = VehicleParams(servo="rate_limit")
+    plant = Plant(p, 0.005)
+    alpha_0, k_0 = dynamics.trim(p)
+    state = plant.initial_state(-2.0, alpha_0, alpha_0, 0.0, k_0)
+    new, _ = plant.step(state, np.array([k_0 + p.rudder_authority]), np.zeros(1))
+    assert new[RUDDER, 0] - k_0 == pytest.approx(p.servo_rate_limit * 0.005)
+
+
+def test_control_period_is_validated(params: VehicleParams) -> None:
+    for bad in (0.0, -0.02, math.nan, math.inf):
+        with pytest.raises(ValueError, match="control_period must be a finite number > 0"):
+            Plant(params, bad)

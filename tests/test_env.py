@@ -1,0 +1,233 @@
+"""SupercavDepth-v0: the Gymnasium contract, determinism, bad input and every episode end."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import supercav_env
+from supercav_env import SupercavDepthEnv, VehicleParams
+from supercav_env.params import DEG
+from supercav_env.task import OBSERVATION_NAMES
+
+INFO_KEYS = {"depth", "depth_error", "alpha", "alpha_peak", "theta", "omega", "rudder",
+             "rudder_command", "weight", "speed", "time", "termination", "reward_terms"}
+
+
+def run(env: gym.Env, actions, seed: int | None = 0, options=None):
+    obs, info = env.reset(seed=seed, options=options)
+    out = [(obs, 0.0, False, False, info)]
+    for a in actions:
+        step = env.step(np.array([a], dtype=np.float32))
+        out.append(step)
+        if step[2] or step[3]:
+            break
+    return out
+
+
+def test_make_by_id_and_by_module_path_and_registration_is_idempotent() -> None:
+    supercav_env.register_envs()
+    supercav_env.register_envs()
+    env = gym.make("SupercavDepth-v0")
+    assert isinstance(env.unwrapped, SupercavDepthEnv)
+    assert isinstance(gym.make("supercav_env:SupercavDepth-v0").unwrapped, SupercavDepthEnv)
+
+
+def test_checkers_pass_without_warnings() -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check_env(gym.make("SupercavDepth-v0").unwrapped)
+        sb3_check_env(SupercavDepthEnv(), warn=True)
+        gym_check_env(gym.make("SupercavDepth-v0", scenario="paper").unwrapped)
+
+
+def test_spaces_and_info_keys() -> None:
+    env = SupercavDepthEnv()
+    assert env.action_space == gym.spaces.Box(-1, 1, (1,), np.float32)
+    assert env.observation_space.shape == (len(OBSERVATION_NAMES),)
+    assert env.observation_space.dtype == np.float32
+    obs, info = env.reset(seed=1)
+    assert set(info) == INFO_KEYS
+    obs, reward, terminated, truncated, info = env.step(np.zeros(1, np.float32))
+    assert set(info) == INFO_KEYS and info["termination"] is None
+    assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
+    assert set(info["reward_terms"]) == {"depth", "alpha", "rudder_rate", "termination"}
+    assert reward == pytest.approx(sum(info["reward_terms"].values()), rel=0, abs=1e-15)
+    assert env.observation_space.contains(obs)
+
+
+def test_exact_trim_start_and_decoding(params: VehicleParams, trim_point) -> None:
+    env = SupercavDepthEnv()
+    obs, info = env.reset(seed=0, options={"state": {}})
+    alpha_0, k_0 = trim_point
+    decoded = env.decode_observation(obs)
+    assert decoded["depth_error"] == 0.0 and decoded["omega"] == 0.0
+    assert decoded["alpha"] == pytest.approx(alpha_0, rel=1e-6)
+    assert decoded["theta"] == pytest.approx(alpha_0, rel=1e-6)
+    assert decoded["rudder"] == pytest.approx(k_0, rel=1e-6)
+    assert info["depth"] == 2.0 and info["weight"] == params.initial_weight
+    # a chosen start state, the rest trimmed
+    obs, info = env.reset(options={"state": {"depth": 2.5, "omega": 0.1}})
+    decoded = env.decode_observation(obs)
+    assert decoded["depth_error"] == pytest.approx(0.5, rel=1e-6)
+    assert decoded["omega"] == pytest.approx(0.1, rel=1e-6)
+    assert info["alpha"] == pytest.approx(alpha_0)
+
+
+def test_random_start_is_perturbed_within_the_documented_ranges(trim_point) -> None:
+    env = SupercavDepthEnv()
+    alpha_0, _ = trim_point
+    depths, alphas = [], []
+    for seed in range(200):
+        _, info = env.reset(seed=seed)
+        depths.append(info["depth"])
+        alphas.append(info["alpha"])
+        assert info["theta"] == info["alpha"]  # level flight path
+        assert abs(info["omega"]) <= 0.02
+    assert 1.7 <= min(depths) < 1.75 and 2.25 < max(depths) <= 2.3
+    assert abs(max(alphas) - alpha_0 - 0.1 * DEG) < 0.01 * DEG
+
+
+def test_open_loop_from_trim_rises_045_m_in_4_s() -> None:
+    """model.md §5: rudder frozen at d_0 (action 0) for 4 s rises 0.45 m with k_G = 4.224 N/s."""
+    env = gym.make("SupercavDepth-v0")
+    out = run(env, [0.0] * 1000, options={"state": {}})
+    info = out[-1][4]
+    assert out[-1][3] and not out[-1][2]  # truncated, not terminated
+    assert info["time"] == pytest.approx(4.0)
+    assert 2.0 - info["depth"] == pytest.approx(0.45, rel=0.05)
+
+
+def test_booster_weight_ramp_broaches() -> None:
+    """With the booster's k_G = 113.7 N/s the open-loop climb is about 12 m (test_dynamics):
+    from 2 m the episode must end by broaching, and by nothing else."""
+    env = SupercavDepthEnv(params=VehicleParams(weight_ramp=((math.inf, 113.7),)))
+    out = run(env, [0.0] * 1000, options={"state": {}})
+    obs, reward, terminated, truncated, info = out[-1]
+    assert terminated and not truncated and info["termination"] == "broach"
+    assert info["depth"] < env.params.body_radius
+    assert info["time"] < 4.0
+
+
+def test_same_seed_same_actions_bitwise_identical() -> None:
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-0.3, 0.3, 200)
+    a = run(SupercavDepthEnv(observation_noise=0.01), actions, seed=42)
+    b = run(SupercavDepthEnv(observation_noise=0.01), actions, seed=42)
+    assert len(a) == len(b) > 100
+    for (o1, r1, te1, tr1, i1), (o2, r2, te2, tr2, i2) in zip(a, b):
+        assert o1.tobytes() == o2.tobytes()
+        assert r1 == r2 and te1 == te2 and tr1 == tr2 and i1 == i2
+    c = run(SupercavDepthEnv(observation_noise=0.01), actions, seed=43)
+    assert a[0][0].tobytes() != c[0][0].tobytes()
+
+
+@pytest.mark.parametrize("action, message", [
+    (np.array([np.nan], np.float32), "action must be finite"),
+    (np.array([np.inf], np.float32), "action must be finite"),
+    (np.zeros((1, 1), np.float32), r"action must have shape \(1,\).*got shape \(1, 1\)"),
+    (np.zeros(2, np.float32), r"got shape \(2,\)"),
+])
+def test_bad_actions_raise(action, message: str) -> None:
+    env = SupercavDepthEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=message):
+        env.step(action)
+
+
+def test_out_of_range_actions_are_clipped_and_scalars_accepted() -> None:
+    a = run(SupercavDepthEnv(), [1.0] * 5, options={"state": {}})
+    b = run(SupercavDepthEnv(), [7.5] * 5, options={"state": {}})
+    assert a[-1][0].tobytes() == b[-1][0].tobytes()
+    env = SupercavDepthEnv()
+    env.reset(seed=0, options={"state": {}})
+    assert env.step(0.25)[4]["rudder_command"] == pytest.approx(
+        env.task.k_0 + 0.25 * env.params.rudder_authority)
+
+
+@pytest.mark.parametrize("kwargs, error, message", [
+    ({"control_period": 0.0}, ValueError, "control_period must be a finite number > 0"),
+    ({"control_period": math.nan}, ValueError, "control_period"),
+    ({"episode_time": -4.0}, ValueError, "episode_time must be a finite number > 0"),
+    ({"target_depth": math.inf}, ValueError, "target_depth"),
+    ({"scenario": "ocean"}, ValueError, r"scenario must be one of \('cruise', 'paper'\)"),
+    ({"observation_noise": -0.1}, ValueError, "observation_noise must be finite and >= 0"),
+    ({"terminate_on_alpha_limit": "yes"}, TypeError, "terminate_on_alpha_limit must be a bool"),
+    ({"params": {"mass": 1.0}}, TypeError, "params must be a VehicleParams"),
+    ({"render_mode": "human"}, ValueError, "render_mode must be one of"),
+])
+def test_bad_kwargs_raise_naming_the_argument(kwargs, error, message: str) -> None:
+    with pytest.raises(error, match=message):
+        SupercavDepthEnv(**kwargs)
+
+
+@pytest.mark.parametrize("options, error, message", [
+    ({"state": {"pitch": 0.0}}, ValueError, r"unknown options\['state'\] key\(s\) \['pitch'\]"),
+    ({"state": {"depth": math.nan}}, ValueError, r"options\['state'\]\['depth'\] must be finite"),
+    ({"state": {"depth": -1.0}}, ValueError, r"options\['state'\]\['depth'\] must be >= 0"),
+    ({"state": {"alpha": "0"}}, TypeError, r"options\['state'\]\['alpha'\] must be a number"),
+    ({"low": 0.1}, ValueError, r"unknown reset option\(s\) \['low'\]"),
+])
+def test_bad_reset_options_raise(options, error, message: str) -> None:
+    with pytest.raises(error, match=message):
+        SupercavDepthEnv().reset(seed=0, options=options)
+
+
+def test_full_rudder_ends_by_alpha_limit(params: VehicleParams) -> None:
+    out = run(SupercavDepthEnv(), [1.0] * 300, options={"state": {}})
+    obs, reward, terminated, truncated, info = out[-1]
+    assert terminated and info["termination"] == "alpha_limit"
+    assert info["alpha_peak"] > params.alpha_limit
+    assert info["time"] <= 0.1  # the overshoot peaks at about 80 ms
+    assert info["reward_terms"]["termination"] < -100.0
+    assert all(np.isfinite(o[0]).all() and math.isfinite(o[1]) for o in out)
+
+
+def test_large_upward_start_ends_by_broach() -> None:
+    """A start 0.3 m deep climbing at Θ = 0.6° (2.1 m/s) breaks the surface within 0.2 s."""
+    alpha_0 = SupercavDepthEnv().task.alpha_0
+    theta = alpha_0 + 0.6 * DEG
+    out = run(SupercavDepthEnv(), [0.0] * 300, options={"state": {"depth": 0.3, "theta": theta}})
+    assert out[-1][2] and out[-1][4]["termination"] == "broach"
+
+
+def test_leaving_the_depth_band_ends_by_depth_limit() -> None:
+    out = run(SupercavDepthEnv(), [-1.0] * 300, options={"state": {"depth": 6.5}})
+    info = out[-1][4]
+    assert out[-1][2] and info["termination"] == "depth_limit"
+    assert info["depth"] > 2.0 + 5.0
+
+
+def test_alpha_limit_can_be_switched_off() -> None:
+    out = run(SupercavDepthEnv(terminate_on_alpha_limit=False), [1.0] * 300,
+              options={"state": {}})
+    assert out[-1][4]["termination"] in ("depth_limit", "broach")  # fins lost: it diverges
+    assert len(out) > 6
+    assert all(np.isfinite(o[0]).all() and math.isfinite(o[1]) for o in out)
+
+
+@pytest.mark.parametrize("control_period, n_steps", [(0.01, 400), (0.02, 200), (0.24, 17)])
+def test_truncation_at_4_s_for_any_control_period(control_period: float, n_steps: int) -> None:
+    env = SupercavDepthEnv(control_period=control_period)
+    out = run(env, [0.0] * 1000, options={"state": {}})
+    assert len(out) - 1 == n_steps
+    assert out[-1][3] and not out[-1][2]
+    assert not any(o[3] for o in out[:-1])
+    assert out[-1][4]["time"] >= 4.0 - 1e-12
+    assert out[-2][4]["time"] < 4.0
+
+
+def test_paper_scenario_booster_then_sustainer() -> None:
+    env = SupercavDepthEnv(scenario="paper")
+    assert env.control_period == 0.24
+    assert env.params.weight_ramp[0] == (0.5, pytest.approx(113.64, rel=1e-3))
+    out = run(env, [0.0] * 3, options={"state": {}})
+    # 0.5 s of booster: the weight drops by 56.8 N, then 4.224 N/s
+    assert env.params.initial_weight - out[3][4]["weight"] == pytest.approx(
+        113.636 * 0.5 + 4.22375 * 0.22, rel=1e-4)
