@@ -112,6 +112,9 @@ class WeightRamp:
         self.drops = np.concatenate(([0.0], np.cumsum(durations[:-1] * self.rates[:-1])))
         self.finite_ends = self.ends[np.isfinite(self.ends)]
         self.single = len(segments) == 1 and not self.finite_ends.size
+        self.starts_list, self.ends_list = self.starts.tolist(), self.ends.tolist()
+        self.rates_list, self.finite_ends_list = self.rates.tolist(), self.finite_ends.tolist()
+        self._rate0 = float(self.rates[0])
 
     def _segment(self, t: np.ndarray) -> np.ndarray:
         return np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.starts) - 1)
@@ -125,6 +128,15 @@ class WeightRamp:
             i = self._segment(t)
             out = self.drops[i] + self.rates[i] * (np.minimum(t, self.ends[i]) - self.starts[i])
         return out if out.ndim else float(out)
+
+    def rate_one(self, time: float) -> float:
+        """``rate`` for one time, as a Python float (the single environment's fast path)."""
+        if self.single:
+            return self._rate0
+        for start, end, rate in zip(self.starts_list, self.ends_list, self.rates_list):
+            if start <= time < end:
+                return rate
+        return 0.0
 
     def rate(self, time: ArrayLike) -> ArrayLike:
         """k_G (N/s) in force at time t (s); 0 after the last segment ends."""
@@ -223,6 +235,7 @@ class Plant:
         self.ramp = weight_ramp(params)
         self._exact_ok = params.servo == "lag"
         self._n_rk4 = max(1, math.ceil(self.control_period / MAX_SUBSTEP - 1e-9))
+        self._alpha_limit = params.alpha_limit
 
     def initial_state(
         self,
@@ -286,6 +299,33 @@ class Plant:
             new[:, idx] = new_rk
             peak[idx] = peak_rk
         return new, peak
+
+    def step_one(self, state: list[float], command: float, time: float
+                 ) -> tuple[list[float], float]:
+        """``step`` for one vehicle, on Python floats: the single environment's fast path.
+
+        ``state`` is a list of N_STATE floats, ``command`` k_c (rad), ``time`` (s); returns the new
+        state as a list and the peak |α| (rad). Same matrices and regime test as ``step`` (tests
+        prove the two equal).
+        """
+        z = state[:6]
+        z.append(command)
+        z.append(self.ramp.rate_one(time))
+        out = (self._P @ np.array(z)).tolist()
+        samples = out[6:]
+        peak = max(max(samples), -min(samples), abs(state[ALPHA]))
+        linear = self._exact_ok and peak <= self._alpha_limit
+        if linear:
+            for end in self.ramp.finite_ends_list:
+                if time < end < time + self.control_period:
+                    linear = False
+        if not linear:
+            new, peaks = self._rk4(np.array(state)[:, None], np.array([command]),
+                                   np.array([time]))
+            return new[:, 0].tolist(), float(peaks[0])
+        del out[6:]
+        out.append(state[SPEED])
+        return out, peak
 
     # --- the nonlinear path --------------------------------------------------------------------
     def _servo(self, k0: np.ndarray, kc: np.ndarray, s: float) -> np.ndarray:

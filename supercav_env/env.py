@@ -9,8 +9,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from . import dynamics
-from .dynamics import ALPHA, OMEGA, RUDDER, SPEED, THETA, WEIGHT, Y, Plant
+from .dynamics import Y, Plant
 from .params import (
     CONTROL_PERIOD, EPISODE_TIME, OBSERVATION_BOUND, PAPER_CONTROL_PERIOD, TARGET_DEPTH,
     RewardWeights,
@@ -229,9 +228,9 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             -OBSERVATION_BOUND, OBSERVATION_BOUND, shape=(len(OBSERVATION_NAMES),),
             dtype=np.float32)
 
-        self._state: np.ndarray | None = None
-        self._integral = np.zeros(1)
-        self._prev_action = np.zeros(1)
+        self._x: list[float] | None = None  # physical state, dynamics.STATE_NAMES order
+        self._integral = 0.0  # ∫(h − h_c) dt, m·s
+        self._prev_action = 0.0
         self._steps = 0
 
     # --- helpers --------------------------------------------------------------------------------
@@ -242,9 +241,9 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     @property
     def state(self) -> np.ndarray:
         """Copy of the physical state as a (7,) array in the order of `dynamics.STATE_NAMES`."""
-        if self._state is None:
+        if self._x is None:
             raise RuntimeError("call reset() before reading the state")
-        return self._state[:, 0].copy()
+        return np.array(self._x)
 
     @property
     def time(self) -> float:
@@ -252,29 +251,28 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._steps * self.control_period
 
     def _observation(self) -> np.ndarray:
-        if not np.isfinite(self._state).all():  # never silently clip a NaN or inf away
-            raise FloatingPointError(f"the physics produced a non-finite state {self._state[:, 0]}")
-        obs = self.task.observe(self._state, self._integral)[0]
+        if not all(map(math.isfinite, self._x)):  # never silently clip a NaN or inf away
+            raise FloatingPointError(f"the physics produced a non-finite state {self._x}")
+        obs = self.task.observe_one(self._x, self._integral)
         if self.observation_noise:
             obs = obs + self.observation_noise * self.np_random.standard_normal(obs.shape)
-            obs = np.clip(obs, -OBSERVATION_BOUND, OBSERVATION_BOUND)
-        return obs.astype(np.float32)
+            obs = np.clip(obs, -OBSERVATION_BOUND, OBSERVATION_BOUND).astype(np.float32)
+        return obs
 
     def _info(self, command: float, alpha_peak: float, termination: str | None,
               reward_terms: dict[str, float]) -> dict[str, Any]:
-        s = self._state[:, 0]
-        depth = -float(s[Y])
+        y, theta, alpha, omega, rudder, weight, speed = self._x
         return {
-            "depth": depth,
-            "depth_error": depth - self.target_depth,
-            "alpha": float(s[ALPHA]),
-            "alpha_peak": float(alpha_peak),
-            "theta": float(s[THETA]),
-            "omega": float(s[OMEGA]),
-            "rudder": float(s[RUDDER]),
-            "rudder_command": float(command),
-            "weight": float(s[WEIGHT]),
-            "speed": float(s[SPEED]),
+            "depth": -y,
+            "depth_error": -y - self.target_depth,
+            "alpha": alpha,
+            "alpha_peak": alpha_peak,
+            "theta": theta,
+            "omega": omega,
+            "rudder": rudder,
+            "rudder_command": command,
+            "weight": weight,
+            "speed": speed,
             "time": self.time,
             "termination": termination,
             "reward_terms": reward_terms,
@@ -321,37 +319,47 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
               ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         s = self._start_state(options)
-        self._state = self.plant.initial_state(
-            -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])
-        self._integral = np.zeros(1)
-        self._prev_action = np.array([(s["rudder"] - self.task.k_0) / self.params.rudder_authority])
+        self._x = self.plant.initial_state(
+            -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])[:, 0].tolist()
+        self._integral = 0.0
+        self._prev_action = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
         self._steps = 0
         zero_terms = {"depth": 0.0, "alpha": 0.0, "rudder_rate": 0.0, "termination": 0.0}
         return self._observation(), self._info(s["rudder"], abs(s["alpha"]), None, zero_terms)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if self._state is None:
+        if self._x is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape not in ((1,), ()):
-            raise ValueError(f"action must have shape (1,) (or be a scalar), got shape {a.shape}")
-        a = a.reshape(1)
-        if not np.isfinite(a).all():
-            raise ValueError(f"action must be finite, got {a[0]!r}")
-        a = np.clip(a, -1.0, 1.0)
-        command = self.task.command(a)
-        time = np.array([self.time])
-        self._state, peak = self.plant.step(self._state, command, time)
+        a = _action_value(action)
+        task = self.task
+        command = task.k_0 + a * self.params.rudder_authority  # k_c = k_0 + a k_auth
+        self._x, peak = self.plant.step_one(self._x, command, self._steps * self.control_period)
         self._steps += 1
-        self._integral = self.task.integrate_error(self._integral, self._state)
-        cause = self.task.termination(self._state, peak)
-        terminated = bool(cause[0] >= 0)
-        truncated = (not terminated) and self._steps >= self.task.n_steps
-        terms = self.task.reward_terms(self._state, peak, a, self._prev_action, cause >= 0,
-                                       np.array([self.task.n_steps - self._steps]))
+        depth = -self._x[Y]
+        self._integral = task.integrate_error_one(self._integral, depth)
+        cause = task.termination_one(depth, peak)
+        terminated = cause >= 0
+        truncated = (not terminated) and self._steps >= task.n_steps
+        reward_terms = task.reward_terms_one(depth, peak, a, self._prev_action, terminated,
+                                             task.n_steps - self._steps)
         self._prev_action = a
-        reward_terms = {k: float(v[0]) for k, v in terms.items()}
-        reward = float(sum(reward_terms.values()))
-        termination = TERMINATION_CAUSES[cause[0]] if terminated else None
-        info = self._info(command[0], peak[0], termination, reward_terms)
-        return self._observation(), reward, terminated, bool(truncated), info
+        reward = (reward_terms["depth"] + reward_terms["alpha"] + reward_terms["rudder_rate"]
+                  + reward_terms["termination"])
+        termination = TERMINATION_CAUSES[cause] if terminated else None
+        info = self._info(command, peak, termination, reward_terms)
+        return self._observation(), reward, terminated, truncated, info
+
+
+def _action_value(action: Any) -> float:
+    """The action as a float clipped to [−1, 1]; NaN, inf or a wrong shape raise ValueError."""
+    if type(action) is np.ndarray and action.shape == (1,):
+        a = float(action[0])
+    else:
+        arr = np.asarray(action, dtype=np.float64)
+        if arr.shape not in ((1,), ()):
+            raise ValueError(
+                f"action must have shape (1,) (or be a scalar), got shape {arr.shape}")
+        a = float(arr.reshape(1)[0])
+    if not math.isfinite(a):
+        raise ValueError(f"action must be finite, got {a!r}")
+    return min(max(a, -1.0), 1.0)

@@ -48,6 +48,9 @@ class Task:
         scale = np.array([0.5, 1.0, p.alpha_limit, p.alpha_limit, 0.5, p.rudder_authority, 1.0])
         offset = np.array([0.0, 0.0, 0.0, 0.0, 0.0, float(k_0), 0.0])
         object.__setattr__(self, "obs_scale", scale)
+        object.__setattr__(self, "_scale_list", scale.tolist())
+        object.__setattr__(self, "_alpha_limit", p.alpha_limit)
+        object.__setattr__(self, "_body_radius", p.body_radius)
         object.__setattr__(self, "obs_offset", offset)
         w = self.reward_weights
         dt_ratio = self.control_period / REFERENCE_PERIOD
@@ -121,6 +124,47 @@ class Task:
             "rudder_rate": -w.rudder_rate_weight * (action - prev_action) ** 2 * self.dt_ratio,
             "termination": np.where(terminated, -(steps_left + 1) * self.worst_step_cost, 0.0),
         }
+
+    # --- the same for one vehicle, on Python floats (the single environment's fast path) ----------
+    def observe_one(self, state: list[float], integral: float) -> np.ndarray:
+        """``observe`` for one state (N_STATE floats): a (7,) float32 observation."""
+        y, theta, alpha, omega, rudder, _, v = state
+        sc, bound = self._scale_list, OBSERVATION_BOUND
+        raw = ((-y - self.target_depth) / sc[0], -v * (theta - alpha) / sc[1], theta / sc[2],
+               alpha / sc[3], omega / sc[4], (rudder - self.k_0) / sc[5], integral / sc[6])
+        if max(raw) > bound or min(raw) < -bound:
+            raw = [min(max(x, -bound), bound) for x in raw]
+        return np.array(raw, dtype=np.float32)
+
+    def reward_terms_one(self, depth: float, alpha_peak: float, action: float,
+                         prev_action: float, terminated: bool, steps_left: int
+                         ) -> dict[str, float]:
+        """``reward_terms`` for one vehicle, as Python floats."""
+        w = self.reward_weights
+        error = (depth - self.target_depth) / w.depth_scale
+        excess = (alpha_peak / self._alpha_limit - w.alpha_margin) / (1.0 - w.alpha_margin)
+        excess = min(max(excess, 0.0), 1.0)
+        return {
+            "depth": -min(error * error, w.depth_cap) * self.dt_ratio,
+            "alpha": -w.alpha_weight * excess ** 2 * self.dt_ratio,
+            "rudder_rate": -w.rudder_rate_weight * (action - prev_action) ** 2 * self.dt_ratio,
+            "termination": -(steps_left + 1) * self.worst_step_cost if terminated else 0.0,
+        }
+
+    def termination_one(self, depth: float, alpha_peak: float) -> int:
+        """``termination`` for one vehicle: index into TERMINATION_CAUSES, or −1."""
+        if self.terminate_on_alpha_limit and alpha_peak > self._alpha_limit:
+            return 0
+        if depth < self._body_radius:
+            return 1
+        if abs(depth - self.target_depth) > DEPTH_BAND:
+            return 2
+        return -1
+
+    def integrate_error_one(self, integral: float, depth: float) -> float:
+        """``integrate_error`` for one vehicle."""
+        value = integral + (depth - self.target_depth) * self.control_period
+        return min(max(value, -INTEGRAL_LIMIT), INTEGRAL_LIMIT)
 
     # --- episode end ---------------------------------------------------------------------------
     def termination(self, state: np.ndarray, alpha_peak: np.ndarray) -> np.ndarray:

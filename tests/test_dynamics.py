@@ -181,3 +181,26 @@ def test_control_period_is_validated(params: VehicleParams) -> None:
     for bad in (0.0, -0.02, math.nan, math.inf):
         with pytest.raises(ValueError, match="control_period must be a finite number > 0"):
             Plant(params, bad)
+
+
+@pytest.mark.parametrize("control_period", [0.02, 0.24])
+def test_scalar_fast_path_equals_batched_step(params: VehicleParams, control_period: float
+                                              ) -> None:
+    """``step_one`` (the single env's path) against ``step`` over linear and nonlinear steps,
+    including a ramp segment that ends inside a step."""
+    p = params.replace(weight_ramp=((0.51, 113.6), (math.inf, 4.2)))
+    plant = Plant(p, control_period)
+    alpha_0, k_0 = dynamics.trim(p)
+    rng = np.random.default_rng(11)
+    state = plant.initial_state(-2.0, alpha_0, alpha_0, 0.0, k_0)
+    one = state[:, 0].tolist()
+    saw_rk4 = False
+    for i in range(int(round(2.0 / control_period))):
+        command = k_0 + rng.uniform(-0.6, 0.6) * p.rudder_authority
+        t = i * control_period
+        state, peak = plant.step(state, np.array([command]), np.array([t]))
+        one, peak_one = plant.step_one(one, command, t)
+        saw_rk4 |= peak[0] > p.alpha_limit or (t < 0.51 < t + control_period)
+        np.testing.assert_allclose(one, state[:, 0], rtol=1e-13, atol=1e-15)
+        assert peak_one == pytest.approx(peak[0], rel=1e-13, abs=1e-16)
+    assert saw_rk4
