@@ -30,6 +30,7 @@ the intended use; `PID` and `PI` apply their anti-windup only to their own integ
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -63,11 +64,13 @@ class RudderAlphaStep:
     peak_time: float  # s
 
 
+@functools.lru_cache(maxsize=16)
 def rudder_alpha_step(params: VehicleParams) -> RudderAlphaStep:
     """k_kα and φ of the rudder→α step, with python-control's ``step_info``.
 
     Built on ``supercav_env.dynamics.state_matrices(params, servo=False)``, reduced to the (α, ω_z)
-    subsystem (α and ω_z do not depend on y or θ, which are pure integrators).
+    subsystem (α and ω_z do not depend on y or θ, which are pure integrators). Cached per
+    ``params`` (a frozen, hashable dataclass).
     """
     import control  # local import: python-control is slow to import and only needed here
 

@@ -6,6 +6,7 @@ Importing the package registers ``SupercavDepth-v0`` (idempotently)::
     import supercav_env
 
     env = gym.make("SupercavDepth-v0")
+    envs = gym.make_vec("SupercavDepth-v0", num_envs=1024)  # native numpy vector env
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import gymnasium as gym
 
 from .env import SupercavDepthEnv
 from .params import VehicleParams
+from .vector import SupercavDepthVectorEnv
 
 try:
     __version__ = version("supercav-env")
@@ -24,13 +26,20 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 
 ENV_ID = "SupercavDepth-v0"
 
-__all__ = ["ENV_ID", "SupercavDepthEnv", "VehicleParams", "register_envs", "__version__"]
+__all__ = [
+    "ENV_ID", "SupercavDepthEnv", "SupercavDepthVectorEnv", "VehicleParams", "register_envs",
+    "__version__",
+]
 
 
 def register_envs() -> None:
     """Register the environment ids with Gymnasium; calling it again changes nothing."""
     if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point="supercav_env.env:SupercavDepthEnv")
+        gym.register(
+            id=ENV_ID,
+            entry_point="supercav_env.env:SupercavDepthEnv",
+            vector_entry_point="supercav_env.vector:SupercavDepthVectorEnv",
+        )
 
 
 register_envs()

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple, Sequence
@@ -129,7 +130,7 @@ def characteristic_polynomial(params: VehicleParams | None = None) -> np.ndarray
     """Coefficients of X̄(s) = m v J_z s² + (A^α J_z − m v M^ω) s + … of eq. (21), highest first.
 
     The denominator of the rudder→α transfer function is X̄(s) / (m v J_z) (monic); this scales it
-    back to the paper's normalisation (units N·kg·m/rad … as printed).
+    back to the paper's normalisation, leading coefficient m v J_z (kg²·m³/s).
     """
     p = _params(params)
     den = transfer_functions(p)["rudder->alpha"].den[0][0]
@@ -168,17 +169,17 @@ def weight_rate(params: VehicleParams | None = None) -> float:
 
 
 def ramp_offset(params: VehicleParams | None = None, integral_gain: float = PID_KI,
-                weight_rate_: float | None = None) -> float:
+                rate: float | None = None) -> float:
     """Steady altitude offset under the weight ramp G(s) = −k_G/s², eq. (27) corrected, m.
 
     y_ss = −M^α k_G / (K_I (A^α M^d − A^d M^α)) with K_I = 1/T_I (rad/(m·s)) the integral gain
     of the depth controller (model.md §3.5); positive means the vehicle settles above its
-    commanded altitude. ``weight_rate_`` is k_G in N/s (default: :func:`weight_rate`).
+    commanded altitude. ``rate`` is k_G in N/s (default: :func:`weight_rate`).
     Infinite without integral action (``integral_gain`` = 0).
     """
     p = _params(params)
     c = dynamics.coefficients(p)
-    k_G = weight_rate(p) if weight_rate_ is None else weight_rate_
+    k_G = weight_rate(p) if rate is None else rate
     if integral_gain == 0:
         return math.inf
     return -c.M_alpha_s * k_G / (integral_gain * (c.A_alpha * c.M_d - c.A_d * c.M_alpha_s))  # (27)
@@ -191,10 +192,10 @@ def d_min(params: VehicleParams | None = None, alpha: float = 0.0) -> float:
 
 @dataclass(frozen=True)
 class LoopProperties:
-    """A unity-feedback loop d = K·L-input error, and what ``control`` says about it.
+    """A unity negative-feedback loop u = e = r − y around L(s), as ``control`` reports it.
 
-    Frequencies in rad/s, margins: gain margin as a factor (inf when the phase never crosses
-    −180°), phase margin in degrees.
+    Frequencies in rad/s; gain margins as factors (a factor < 1 means the loop goes unstable if
+    the gain *falls* by it: conditional stability); phase margin in degrees.
     """
 
     loop: control.TransferFunction
@@ -204,11 +205,23 @@ class LoopProperties:
     poles: np.ndarray
     """Closed-loop poles, rad/s, sorted by imaginary part then real part."""
     gain_margin: float
+    """``control.stability_margins``' gain margin (the one nearest 0 dB), factor."""
     phase_margin: float
+    """Phase margin at the gain crossover, deg."""
     phase_crossover: float
+    """Frequency of ``gain_margin``, rad/s (nan if none)."""
     gain_crossover: float
+    """Gain-crossover frequency |L(jω)| = 1, rad/s."""
     crossover_slope: float
     """Local slope of |L| at the gain crossover, dB/decade (see :func:`magnitude_slope`)."""
+    upper_gain_margin: float
+    """Smallest factor > 1 by which the gain may rise before instability (inf if none)."""
+    upper_phase_crossover: float
+    """Frequency of ``upper_gain_margin``, rad/s (nan if none)."""
+    lower_gain_margin: float
+    """Largest factor < 1 to which the gain may fall before instability (0 if none)."""
+    lower_phase_crossover: float
+    """Frequency of ``lower_gain_margin``, rad/s (nan if none)."""
 
     @property
     def stable(self) -> bool:
@@ -234,8 +247,15 @@ def loop_properties(loop: control.TransferFunction) -> LoopProperties:
     poles = np.asarray(closed.poles())
     poles = poles[np.lexsort((poles.real, poles.imag))]
     slope = magnitude_slope(loop, w_gc) if np.isfinite(w_gc) and w_gc > 0 else math.nan
+    gms, _, _, w_pcs, _, _ = control.stability_margins(loop, returnall=True)
+    gms, w_pcs = np.asarray(gms, dtype=float), np.asarray(w_pcs, dtype=float)
+    up, low = gms > 1, gms < 1
+    upper = (float(gms[up].min()), float(w_pcs[up][np.argmin(gms[up])])) if up.any() \
+        else (math.inf, math.nan)
+    lower = (float(gms[low].max()), float(w_pcs[low][np.argmax(gms[low])])) if low.any() \
+        else (0.0, math.nan)
     return LoopProperties(loop, closed, poles, float(gm), float(pm), float(w_pc), float(w_gc),
-                          slope)
+                          slope, *upper, *lower)
 
 
 def pid_controller(kp: float = PID_KP, td: float = PID_TD, ki: float = PID_KI
@@ -253,7 +273,8 @@ def pid_loop(params: VehicleParams | None = None, kp: float = PID_KP, td: float 
     (:class:`LoopProperties`).
     """
     plant = transfer_functions(params)["rudder->altitude"]
-    return loop_properties(control.minreal(pid_controller(kp, td, ki) * plant, verbose=False))
+    loop = control.minreal(pid_controller(kp, td, ki) * plant, verbose=False)
+    return loop_properties(control.tf(loop.num, loop.den, name="G_c·P_y"))
 
 
 def _max_real_closed_loop_pole(loop: control.StateSpace) -> float:
@@ -294,7 +315,7 @@ def pi_max_real_poles(params: VehicleParams | None = None,
     return out
 
 
-def open_loop_rise(params: VehicleParams | None = None, weight_rate_: float | None = None,
+def open_loop_rise(params: VehicleParams | None = None, rate: float | None = None,
                    duration: float = OPEN_LOOP_TIME) -> float:
     """Altitude gained (m) in ``duration`` s with the rudder frozen at d_0 and G = G_0 − k_G t.
 
@@ -302,7 +323,7 @@ def open_loop_rise(params: VehicleParams | None = None, weight_rate_: float | No
     exact for the environment while |α| stays below α_S.
     """
     p = _params(params)
-    k_G = weight_rate(p) if weight_rate_ is None else weight_rate_
+    k_G = weight_rate(p) if rate is None else rate
     t = np.linspace(0.0, duration, 4001)
     g = transfer_functions(p)["weight->altitude"]
     return float(control.forced_response(g, t, -k_G * t).outputs[-1])
@@ -317,6 +338,10 @@ class SummaryRow(NamedTuple):
     claim: str
     value: str
     holds: bool
+
+
+_MINUS = re.compile(r"(?<![\w.])-(?=\d)")
+"""A hyphen used as the minus sign of a number (not in 1e-6 or P-only)."""
 
 
 def _close(value: float, expected: float, rtol: float = 0.01) -> bool:
@@ -360,7 +385,8 @@ def summary(params: VehicleParams | None = None) -> list[SummaryRow]:
     rows.append(SummaryRow("rudder→α static gain k_kα", "", f"{k_ka:.4f} [0.1439]",
                            _close(k_ka, 0.1439)))
     rows.append(SummaryRow("rudder→α unit step", "Fig. 3: underdamped, overshoot",
-                           f"φ = {info['Overshoot']:.1f} %, peak at {info['PeakTime'] * 1e3:.0f} ms, "
+                           f"φ = {info['Overshoot']:.1f} %, "
+                           f"peak at {info['PeakTime'] * 1e3:.0f} ms, "
                            f"2 % settling {info['SettlingTime']:.2f} s [62.5 %, 78 ms, 0.63 s]",
                            info["Overshoot"] > 0 and _close(info["Overshoot"], 62.5)
                            and _close(info["PeakTime"], 0.078)
@@ -416,14 +442,19 @@ def summary(params: VehicleParams | None = None) -> list[SummaryRow]:
                            "±1e-6…±1e2 each [all]", bool(np.all(pi_max > 0))))
 
     pid = pid_loop(p)
-    poles = ", ".join(f"{z.real:.3f} {'+' if z.imag >= 0 else '−'} {abs(z.imag):.3f}j"
-                      if abs(z.imag) > 0 else f"{z.real:.3f}" for z in pid.poles if z.imag >= 0)
+    poles = ", ".join(f"{z.real:.3f} ± {z.imag:.3f}j" if z.imag > 0 else f"{z.real:.3f}"
+                      for z in pid.poles[::-1] if z.imag >= 0)
     expected_poles = np.array([-5.644 + 40.699j, -0.563 + 0.704j, -0.277])
     got_poles = np.array([z for z in pid.poles if z.imag >= 0])
     rows.append(SummaryRow(f"PID (28), k_P = {PID_KP:.4e}, T_D = {PID_TD:.4e}, "
                            f"1/T_I = {PID_KI:.4e}", "Fig. 8–9: stable, ample margins",
-                           f"poles {poles} (and conjugates); crossover "
-                           f"{pid.gain_crossover:.2f} rad/s, PM {pid.phase_margin:.0f}° "
+                           f"poles {poles}; crossover {pid.gain_crossover:.2f} rad/s at "
+                           f"{pid.crossover_slope:.1f} dB/dec, "
+                           f"PM {pid.phase_margin:.0f}°; GM "
+                           f"+{20 * math.log10(pid.upper_gain_margin):.1f} dB at "
+                           f"{pid.upper_phase_crossover:.1f} rad/s and "
+                           f"{20 * math.log10(pid.lower_gain_margin):.1f} dB at "
+                           f"{pid.lower_phase_crossover:.2f} rad/s (conditionally stable) "
                            "[−5.644 ± 40.699j, −0.563 ± 0.704j, −0.277; 1.50, 60°]",
                            pid.stable and _close(pid.gain_crossover, 1.50)
                            and _close(pid.phase_margin, 60.0)
@@ -434,7 +465,8 @@ def summary(params: VehicleParams | None = None) -> list[SummaryRow]:
     off = ramp_offset(p, PID_KI)
     rows.append(SummaryRow("weight-ramp offset with that PID, (27) corrected",
                            "finite with integral action",
-                           f"{off * 100:.1f} cm with k_G = {weight_rate(p):.3f} N/s [18.7 cm, 4.224]",
+                           f"{off * 100:.1f} cm with k_G = {weight_rate(p):.3f} N/s "
+                           "[18.7 cm, 4.224]",
                            math.isfinite(off) and _close(off, 0.187)
                            and _close(weight_rate(p), 4.224)))
 
@@ -447,7 +479,7 @@ def summary(params: VehicleParams | None = None) -> list[SummaryRow]:
                            f"rises {rise:.2f} m with k_G = {weight_rate(p):.3f} N/s, "
                            f"{rise_b:.1f} m with {BOOSTER_WEIGHT_RATE} N/s [0.45 m, about 12 m]",
                            rise > 0 and _close(rise, 0.45) and _close(rise_b, 12.0, 0.05)))
-    return rows
+    return [r._replace(value=_MINUS.sub("−", r.value)) for r in rows]
 
 
 def summary_markdown(rows: Sequence[SummaryRow]) -> str:
@@ -463,8 +495,11 @@ def summary_markdown(rows: Sequence[SummaryRow]) -> str:
         "| quantity | paper's claim | value here [model.md §5] | holds |",
         "|---|---|---|---|",
     ]
+    def cell(text: str) -> str:
+        return text.replace("|", "\\|") or "—"
+
     for r in rows:
-        lines.append(f"| {r.quantity} | {r.claim or '—'} | {r.value} | "
+        lines.append(f"| {cell(r.quantity)} | {cell(r.claim)} | {cell(r.value)} | "
                      f"{'yes' if r.holds else '**no**'} |")
     return "\n".join(lines) + "\n"
 
@@ -477,13 +512,37 @@ def write_summary(path: str | Path, params: VehicleParams | None = None) -> Path
 
 
 # --- figures ------------------------------------------------------------------------------------
-def _label_bode(cplt: control.ControlPlot, magnitude: str) -> None:
+def _margin_text(lp: LoopProperties) -> str:
+    """One line of margins for a Bode plot's subtitle (replaces control's, which shows one GM)."""
+    def gm(factor: float, w: float) -> str:
+        return f"{20 * math.log10(factor):+.1f} dB at {w:.2f} rad/s"
+
+    margins = [gm(lp.upper_gain_margin, lp.upper_phase_crossover)
+               if math.isfinite(lp.upper_gain_margin) else "∞ upward",
+               gm(lp.lower_gain_margin, lp.lower_phase_crossover)
+               if lp.lower_gain_margin > 0 else "∞ downward"]
+    head = f"unity loop: crossover {lp.gain_crossover:.3g} rad/s, PM {lp.phase_margin:.1f}°"
+    text = f"{head}, GM {', '.join(margins)}" if lp.stable else f"{head}: closed loop unstable"
+    return _MINUS.sub("−", text)
+
+
+def _label_bode(cplt: control.ControlPlot, magnitude: str, lp: LoopProperties) -> None:
     mag_ax, phase_ax = cplt.axes[0, 0], cplt.axes[1, 0]
+    mag_ax.set_title(_margin_text(lp), fontsize=8)
     mag_ax.set_ylabel(magnitude)
     phase_ax.set_ylabel("phase (deg)")
     phase_ax.set_xlabel("frequency ω (rad/s)")
     for ax in (mag_ax, phase_ax):
         ax.grid(True, which="both", alpha=0.3)
+
+
+def _locus(ax: "object", sys: control.TransferFunction, gains: np.ndarray,
+           xlim: tuple[float, float], ylim: tuple[float, float], title: str) -> None:
+    """``control.root_locus_plot`` of 1 + K·sys on ``ax`` with the imaginary axis and labels."""
+    control.root_locus_plot(sys, gains=gains, ax=ax, xlim=xlim, ylim=ylim, legend_loc=False)
+    ax.axvline(0.0, color="0.5", lw=0.8, zorder=0)
+    ax.axhline(0.0, color="0.8", lw=0.6, zorder=0)
+    _label_locus(ax, title)
 
 
 def _label_locus(ax: "object", title: str) -> None:
@@ -508,7 +567,7 @@ def write_figures(out: str | Path, params: VehicleParams | None = None) -> list[
 
     def save(fig: "object", name: str) -> None:
         path = out / name
-        fig.savefig(path, dpi=100, bbox_inches="tight")
+        fig.savefig(path, dpi=120, bbox_inches="tight")
         plt.close(fig)
         written.append(path)
 
@@ -540,8 +599,9 @@ def write_figures(out: str | Path, params: VehicleParams | None = None) -> list[
     ax2.axhline(a0 / DEG, color="0.4", ls=":", lw=1, label=f"α_0 = {a0 / DEG:.3f}°")
     ax2.set_ylabel("α (deg)")
     ax2.set_xlabel("time t (s)")
-    ax2.set_title(f"Physical scale: rudder step of 2Δk from α_0 − k_kα·Δk, "
-                  f"Δk = {dk / DEG:.3f}° (bound of eq. 30)", fontsize=10)
+    ax2.set_title(f"Physical scale: rudder reversal k_0 − Δk → k_0 + Δk at t = 0, "
+                  f"Δk = {dk / DEG:.3f}° (bound of eq. 30):\nthe peak just reaches α_S",
+                  fontsize=10)
     ax2.legend(loc="lower right", fontsize=8, ncol=2)
     ax2.grid(True, alpha=0.3)
     fig.tight_layout()
@@ -549,30 +609,29 @@ def write_figures(out: str | Path, params: VehicleParams | None = None) -> list[
 
     # Fig. 4 and 5: pitch attitude, rudder→θ.
     g_t = tfs["rudder->theta"]
-    fig = plt.figure(figsize=(6.4, 5.6))
-    cplt = control.bode_plot(g_t, omega=np.logspace(-2, 3, 1000), display_margins=True,
+    plt.figure(figsize=(6.4, 5.6))
+    cplt = control.bode_plot(g_t, omega=np.logspace(-2, 3, 1000), display_margins=True, dB=True,
                              title="Fig. 4  Frequency response of pitch attitude (rudder → θ)")
-    _label_bode(cplt, "|θ/k| (dB)")
+    _label_bode(cplt, "|θ/k| (dB)", loop_properties(g_t))
     save(cplt.figure, "fig4_pitch_bode.png")
 
     fig, ax = plt.subplots(figsize=(6.4, 5.6))
-    control.root_locus_plot(g_t, ax=ax, grid=False, xlim=(-60, 10), ylim=(-60, 60))
-    _label_locus(ax, "Fig. 5  Root locus of pitch attitude, d = K(θ_c − θ), K ≥ 0")
+    _locus(ax, g_t, np.logspace(-3, 3, 1500), (-15, 5), (-120, 120),
+           "Fig. 5  Root locus of pitch attitude, d = K(θ_c − θ), K ≥ 0")
     save(fig, "fig5_pitch_root_locus.png")
 
     # Fig. 6 and 7: depth, rudder→y (altitude; depth h = −y).
     g_y = tfs["rudder->altitude"]
-    cplt = control.bode_plot(g_y, omega=np.logspace(-1, 3, 1000), display_margins=True,
+    plt.figure(figsize=(6.4, 5.6))
+    cplt = control.bode_plot(g_y, omega=np.logspace(-1, 3, 1000), display_margins=True, dB=True,
                              title="Fig. 6  Frequency response of depth (rudder → altitude y)")
-    _label_bode(cplt, "|y/k| (dB re 1 m/rad)")
+    _label_bode(cplt, "|y/k| (dB re 1 m/rad)", loop_properties(g_y))
     save(cplt.figure, "fig6_depth_bode.png")
 
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 4.8))
-    control.root_locus_plot(g_y, ax=axes[0], grid=False, xlim=(-30, 30), ylim=(-90, 90))
-    _label_locus(axes[0], "whole locus")
-    control.root_locus_plot(g_y, ax=axes[1], grid=False, gains=np.logspace(-8, -1, 400),
-                            xlim=(-0.1, 0.2), ylim=(-3, 3))
-    _label_locus(axes[1], "near the origin: branches into the right half plane")
+    _locus(axes[0], g_y, np.logspace(-6, 3, 2000), (-80, 40), (-100, 100), "whole locus")
+    _locus(axes[1], g_y, np.logspace(-8, -1, 400), (-0.1, 0.2), (-3, 3),
+           "near the origin: branches into the right half plane")
     fig.suptitle("Fig. 7  Root locus of depth, P control d = K(y_c − y), K ≥ 0", fontsize=10)
     fig.tight_layout()
     save(fig, "fig7_depth_root_locus.png")
@@ -582,21 +641,21 @@ def write_figures(out: str | Path, params: VehicleParams | None = None) -> list[
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 4.8))
     for ax, lims, title in ((axes[0], ((-30, 10), (-90, 90)), "whole locus"),
                             (axes[1], ((-1.5, 0.5), (-1.5, 1.5)), "near the origin")):
-        control.root_locus_plot(pid.loop, ax=ax, grid=False, xlim=lims[0], ylim=lims[1],
-                                initial_gain=1.0)
-        ax.plot(pid.poles.real, pid.poles.imag, "s", mfc="none", color="C3", ms=7,
-                label="design poles (K = 1)")
-        _label_locus(ax, title)
-        ax.legend(loc="upper left", fontsize=8)
+        _locus(ax, pid.loop, np.logspace(-4, 4, 3000), *lims, title)
+        (marks,) = ax.plot(pid.poles.real, pid.poles.imag, "s", mfc="none", color="C3", ms=7,
+                           label="closed-loop poles at the design gain K = 1")
+        ax.legend(handles=[marks], loc="lower left", fontsize=8)
     fig.suptitle("Fig. 8  Root locus of depth under PID (28), d = K·G_c(s)(y_c − y)",
                  fontsize=10)
     fig.tight_layout()
     save(fig, "fig8_pid_root_locus.png")
 
+    plt.figure(figsize=(6.4, 5.6))
     cplt = control.bode_plot(pid.loop, omega=np.logspace(-2, 3, 1000), display_margins=True,
+                             dB=True,
                              title="Fig. 9  Frequency response of depth under PID (28), "
                                    "L = G_c·(rudder → y)")
-    _label_bode(cplt, "|L| (dB)")
+    _label_bode(cplt, "|L| (dB)", pid)
     save(cplt.figure, "fig9_pid_bode.png")
     return written
 

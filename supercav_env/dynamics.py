@@ -194,28 +194,47 @@ def state_matrices(
     return A, B
 
 
-@functools.lru_cache(maxsize=64)
-def _exact_step_matrix(params: VehicleParams, control_period: float) -> tuple[np.ndarray, int]:
-    """Stacked map from z = [y, θ, α, ω, k, G, k_c, k_G] to the state after one period
-    (first 6 rows) and to α at each of the n_sub interior samples (rows 6 onward)."""
+def _augmented_generator(params: VehicleParams, beyond: bool = False) -> np.ndarray:
+    """Generator of z = [y, θ, α, ω, k, G, k_c, k_G] with the servo, the weight as a state and
+    the command and ramp rate as constants (Ġ = −k_G, k̇_c = 0, k̇_G = 0). ``beyond``: the
+    fins-lost moment M^α_b of eq. (12) in place of M^α_s."""
     A, B = state_matrices(params, servo=True)
-    # Augmented generator of [y, θ, α, ω, k, G, k_c, k_G]: Ġ = −k_G, k̇_c = 0, k̇_G = 0.
+    if beyond:
+        c = coefficients(params)
+        A[OMEGA, ALPHA] = c.M_alpha_b / params.inertia
     M = np.zeros((8, 8))
     M[:5, :5] = A
     M[:5, 5] = B[:, 1]  # weight enters as a state
     M[:5, 6] = B[:, 0]  # command
     M[5, 7] = -1.0
+    return M
+
+
+@functools.lru_cache(maxsize=64)
+def _step_matrices(params: VehicleParams, control_period: float
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Matrices of one period for a configuration, all acting on rows z (N, 8) from the right.
+
+    P (8, 6 + n_sub): z ↦ the state [y, θ, α, ω, k, G] one period later (first 6 columns)
+    and α at each of the n_sub sub-step ends (the rest), in the linear regime;
+    E_s, E_b (8, 8): one sub-step in the linear regime and in the fins-lost regime.
+    """
     n_sub = max(1, math.ceil(control_period / MAX_SUBSTEP - 1e-9))
-    E_sub = scipy.linalg.expm(M * (control_period / n_sub))
+    h = control_period / n_sub
+    M = _augmented_generator(params)
+    E_s = scipy.linalg.expm(M * h)
+    E_b = scipy.linalg.expm(_augmented_generator(params, beyond=True) * h)
     rows = []
     E = np.eye(8)
     for _ in range(n_sub):
-        E = E_sub @ E
+        E = E_s @ E
         rows.append(E[ALPHA])
     E_full = scipy.linalg.expm(M * control_period)  # exact at the period, not the product
-    P = np.vstack([E_full[:6], np.array(rows)])
-    P.setflags(write=False)
-    return P, n_sub
+    P = np.ascontiguousarray(np.vstack([E_full[:6], np.array(rows)]).T)
+    out = (P, np.ascontiguousarray(E_s.T), np.ascontiguousarray(E_b.T))
+    for m in out:
+        m.setflags(write=False)
+    return (*out, n_sub)
 
 
 class Plant:
@@ -231,11 +250,15 @@ class Plant:
         self.params = params
         self.control_period = float(control_period)
         self.coefficients = coefficients(params)
-        self._P, self._n_sub = _exact_step_matrix(params, self.control_period)
+        self._PT, self._E_s, self._E_b, self._n_sub = _step_matrices(params, self.control_period)
         self.ramp = weight_ramp(params)
         self._exact_ok = params.servo == "lag"
         self._n_rk4 = max(1, math.ceil(self.control_period / MAX_SUBSTEP - 1e-9))
         self._alpha_limit = params.alpha_limit
+        A4, B4 = state_matrices(params, servo=False)
+        c = self.coefficients
+        self._rk4_model = (A4, B4[:, 0].copy(), B4[:, 1].copy(),
+                           (c.M_alpha_b - c.M_alpha_s) / params.inertia)
 
     def initial_state(
         self,
@@ -268,36 +291,45 @@ class Plant:
             state: (N_STATE, N) state at the start of the step (not modified).
             command: (N,) rudder command k_c, rad, held over the step.
             time: (N,) time since launch at the start of the step, s (drives the weight ramp).
-            method: "auto" (exact where linear, RK4 elsewhere), "exact" or "rk4" (forced; for
-                tests that compare them).
+            method: "auto" chooses per vehicle: "exact" (the linear map) while |α| ≤ α_S at
+                every 1 ms sample of the step; "switched" where α leaves that range (1 ms
+                sub-steps, each exact in the regime of eq. (12) that holds at its start); "rk4"
+                for a rate-limited servo or a weight-ramp segment ending inside the step.
+                Naming a method forces it (tests compare them).
 
         Returns:
             (new_state, alpha_peak): the (N_STATE, N) state one period later and the largest
-            |α| (rad) seen at the step's 1 ms samples and its two ends.
+            |α| (rad) seen at the step's 1 ms samples and its start.
         """
+        if method not in ("auto", "exact", "switched", "rk4"):
+            raise ValueError(f"method must be 'auto', 'exact', 'switched' or 'rk4', got {method!r}")
         p = self.params
-        rate = np.broadcast_to(self.ramp.rate(time), command.shape)
+        time = np.broadcast_to(time, command.shape)
+        rate = self.ramp.rate(time)
+        if method == "rk4" or not self._exact_ok:
+            return self._rk4(state, command, time)
+        if method == "switched":
+            return self._switched(state, command, rate)
+        z = np.vstack((state[:6], command[None, :], rate[None, :]))
+        # (N, 8) @ (8, 6 + n_sub): the layout BLAS handles fastest for a small inner size
+        out = z.T @ self._PT
         new = np.empty_like(state)
-        if method == "rk4":
-            rk = np.ones(command.shape, dtype=bool)
-            peak = np.zeros(command.shape)
-        else:
-            z = np.vstack((state[:6], command[None, :], rate[None, :]))
-            out = self._P @ z
-            new[:6] = out[:6]
-            new[SPEED] = state[SPEED]
-            peak = np.maximum(np.abs(out[6:]).max(axis=0), np.abs(state[ALPHA]))
-            if method == "exact":
-                return new, peak
-            rk = (peak > p.alpha_limit) | (not self._exact_ok)
-            for end in self.ramp.finite_ends:
-                rk |= (time < end) & (end < time + self.control_period)
-        if rk.any():
-            idx = np.flatnonzero(rk)
-            new_rk, peak_rk = self._rk4(state[:, idx], command[idx],
-                                        np.broadcast_to(time, command.shape)[idx])
-            new[:, idx] = new_rk
-            peak[idx] = peak_rk
+        new[:6] = out[:, :6].T
+        new[SPEED] = state[SPEED]
+        samples = out[:, 6:]
+        peak = np.maximum(np.maximum(samples.max(axis=1), -samples.min(axis=1)),
+                          np.abs(state[ALPHA]))
+        if method == "exact":
+            return new, peak
+        rk = np.zeros(command.shape, dtype=bool)
+        for end in self.ramp.finite_ends:
+            rk |= (time < end) & (end < time + self.control_period)
+        switched = (peak > p.alpha_limit) & ~rk
+        for mask, path in ((switched, self._switched), (rk, self._rk4)):
+            if mask.any():
+                idx = np.flatnonzero(mask)
+                extra = rate[idx] if path == self._switched else time[idx]
+                new[:, idx], peak[idx] = path(state[:, idx], command[idx], extra)
         return new, peak
 
     def step_one(self, state: list[float], command: float, time: float
@@ -311,7 +343,7 @@ class Plant:
         z = state[:6]
         z.append(command)
         z.append(self.ramp.rate_one(time))
-        out = (self._P @ np.array(z)).tolist()
+        out = (np.array(z) @ self._PT).tolist()
         samples = out[6:]
         peak = max(max(samples), -min(samples), abs(state[ALPHA]))
         linear = self._exact_ok and peak <= self._alpha_limit
@@ -320,7 +352,7 @@ class Plant:
                 if time < end < time + self.control_period:
                     linear = False
         if not linear:
-            new, peaks = self._rk4(np.array(state)[:, None], np.array([command]),
+            new, peaks = self.step(np.array(state)[:, None], np.array([command]),
                                    np.array([time]))
             return new[:, 0].tolist(), float(peaks[0])
         del out[6:]
@@ -328,52 +360,69 @@ class Plant:
         return out, peak
 
     # --- the nonlinear path --------------------------------------------------------------------
-    def _servo(self, k0: np.ndarray, kc: np.ndarray, s: float) -> np.ndarray:
-        """Exact rudder deflection s seconds into the step (first-order lag or rate limit)."""
+    def _switched(self, state: np.ndarray, command: np.ndarray, rate: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """One period in 1 ms sub-steps, each advanced exactly in the regime of eq. (12) that
+        holds at its start (|α| ≤ α_S: M^α_s; beyond: M^α_b). Eqs. (3)-(7) are linear in each
+        regime, so the only approximation is the switching instant, located to one sub-step."""
+        z = np.vstack((state[:6], command[None, :], rate[None, :])).T.copy()  # (M, 8)
+        limit = self.params.alpha_limit
+        peak = np.abs(z[:, ALPHA])
+        for _ in range(self._n_sub):
+            beyond = np.abs(z[:, ALPHA]) > limit
+            z = np.where(beyond[:, None], z @ self._E_b, z @ self._E_s)
+            np.maximum(peak, np.abs(z[:, ALPHA]), out=peak)
+        new = np.empty_like(state)
+        new[:6] = z[:, :6].T
+        new[SPEED] = state[SPEED]
+        return new, peak
+
+    def _servo(self, k0: np.ndarray, kc: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Exact rudder deflection at times ``s`` (shape (S, 1)) into the step: (S, M)."""
         p = self.params
         if p.servo == "lag":
-            return kc + (k0 - kc) * math.exp(-s / p.servo_time_constant)
+            return kc + (k0 - kc) * np.exp(-s / p.servo_time_constant)
         reach = p.servo_rate_limit * s
         return k0 + np.clip(kc - k0, -reach, reach)
 
-    def _derivatives(self, x: np.ndarray, k: np.ndarray, G: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """d/dt of [y, θ, α, ω] from eqs. (3)-(7) with the piecewise M^α of (12)."""
-        p = self.params
-        c = self.coefficients
-        _, theta, alpha, omega = x
-        M_alpha = np.where(np.abs(alpha) <= p.alpha_limit, c.M_alpha_s, c.M_alpha_b)  # (12)
-        path_rate = (c.A_d * k + c.A_alpha * alpha + c.A_omega * omega - G) / (p.mass * v)  # (3)
-        omega_dot = (c.M_d * k + M_alpha * alpha + c.M_omega * omega) / p.inertia  # (4)
-        return np.stack((v * (theta - alpha), omega, omega - path_rate, omega_dot))  # (6),(5),(7)
-
     def _rk4(self, state: np.ndarray, command: np.ndarray, time: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray]:
+        """Classical RK4 over one period, n sub-steps of at most 1 ms, for M vehicles.
+
+        Between the rudder and the weight, which are exogenous here (their exact solutions at
+        every stage time), eqs. (3)-(7) are linear in [y, θ, α, ω] but for the switch of M^α in
+        (12): d/dt x = A x + b_k k(t) + b_G G(t) + e_ω (M^α_b − M^α_s)/J_z · α · [|α| > α_S],
+        with (A, b_k, b_G) the linear model of ``state_matrices`` (constant speed).
+        """
         p = self.params
         n = self._n_rk4
         h = self.control_period / n
+        A, b_k, b_G, jump = self._rk4_model
+        stage_times = (0.5 * h) * np.arange(2 * n + 1)[:, None]  # (2n+1, 1)
+        rudder = self._servo(state[RUDDER], command, stage_times)  # (2n+1, M)
+        G0 = state[WEIGHT] + self.ramp.drop(time)  # the weight at launch along this ramp
+        weight = G0 - self.ramp.drop(time + stage_times)
+        forcing = b_k[None, :, None] * rudder[:, None, :] + b_G[None, :, None] * weight[:, None, :]
+        limit = p.alpha_limit
+
+        def f(x: np.ndarray, j: int) -> np.ndarray:
+            d = A @ x + forcing[j]
+            alpha = x[ALPHA]
+            d[OMEGA] += jump * np.where(np.abs(alpha) > limit, alpha, 0.0)  # (12) beyond α_S
+            return d
+
         x = state[:4].copy()
-        k0 = state[RUDDER]
-        v = state[SPEED]
-        drop = self.ramp.drop
-        G0 = state[WEIGHT] + drop(time)  # weight at launch along this ramp
         peak = np.abs(x[ALPHA])
-
-        def inputs(s: float) -> tuple[np.ndarray, np.ndarray]:
-            return self._servo(k0, command, s), G0 - drop(time + s)
-
         for i in range(n):
-            s = i * h
-            k_a, G_a = inputs(s)
-            k_b, G_b = inputs(s + 0.5 * h)
-            k_c, G_c = inputs(s + h)
-            d1 = self._derivatives(x, k_a, G_a, v)
-            d2 = self._derivatives(x + 0.5 * h * d1, k_b, G_b, v)
-            d3 = self._derivatives(x + 0.5 * h * d2, k_b, G_b, v)
-            d4 = self._derivatives(x + h * d3, k_c, G_c, v)
-            x = x + (h / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
-            peak = np.maximum(peak, np.abs(x[ALPHA]))
+            j = 2 * i
+            d1 = f(x, j)
+            d2 = f(x + (0.5 * h) * d1, j + 1)
+            d3 = f(x + (0.5 * h) * d2, j + 1)
+            d4 = f(x + h * d3, j + 2)
+            x += (h / 6.0) * (d1 + 2.0 * (d2 + d3) + d4)
+            np.maximum(peak, np.abs(x[ALPHA]), out=peak)
         new = np.empty_like(state)
         new[:4] = x
-        new[RUDDER], new[WEIGHT] = inputs(self.control_period)
-        new[SPEED] = v
+        new[RUDDER], new[WEIGHT] = rudder[-1], weight[-1]
+        new[SPEED] = state[SPEED]
         return new, peak

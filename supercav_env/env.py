@@ -279,40 +279,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         }
 
     def _start_state(self, options: dict[str, Any] | None) -> dict[str, float]:
-        task = self.task
-        trim_state = {"depth": self.target_depth, "theta": task.alpha_0, "alpha": task.alpha_0,
-                      "omega": 0.0, "rudder": task.k_0}
-        if options is None:
-            options = {}
-        if not isinstance(options, dict):
-            raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
-        unknown = set(options) - {"state"}
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: ['state']")
-        if "state" in options:
-            given = options["state"]
-            if not isinstance(given, dict):
-                raise TypeError(f"options['state'] must be a dict, got {type(given).__name__}")
-            bad = set(given) - set(STATE_OPTION_KEYS)
-            if bad:
-                raise ValueError(f"unknown options['state'] key(s) {sorted(bad)}; "
-                                 f"allowed: {list(STATE_OPTION_KEYS)}")
-            out = dict(trim_state)
-            for key, value in given.items():
-                if isinstance(value, bool) or not isinstance(
-                        value, (int, float, np.floating, np.integer)):
-                    raise TypeError(f"options['state']['{key}'] must be a number, got {value!r}")
-                if not math.isfinite(value):
-                    raise ValueError(f"options['state']['{key}'] must be finite, got {value!r}")
-                out[key] = float(value)
-            if out["depth"] < 0:
-                raise ValueError(f"options['state']['depth'] must be >= 0 m, got {out['depth']!r}")
-            return out
-        d = self.start
-        u = self.np_random.uniform(-1.0, 1.0, size=3)
-        alpha = task.alpha_0 + u[1] * d.alpha
-        return {"depth": self.target_depth + u[0] * d.depth, "theta": alpha, "alpha": alpha,
-                "omega": u[2] * d.omega, "rudder": task.k_0}
+        return start_state(self.task, self.start, self.np_random, options)
 
     # --- gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -363,3 +330,45 @@ def _action_value(action: Any) -> float:
     if not math.isfinite(a):
         raise ValueError(f"action must be finite, got {a!r}")
     return min(max(a, -1.0), 1.0)
+
+
+def start_state(task: Task, start: StartDistribution, rng: np.random.Generator,
+                options: dict[str, Any] | None) -> dict[str, float]:
+    """The physical start of an episode (SI units, keys ``STATE_OPTION_KEYS``).
+
+    ``options["state"]`` sets any of the keys exactly, the rest at their trim values at the
+    target depth; without it the start is trim perturbed by ``start``'s uniform draws from
+    ``rng`` (three draws: depth, α, ω, in that order). Bad options raise naming the key.
+    """
+    trim_state = {"depth": task.target_depth, "theta": task.alpha_0, "alpha": task.alpha_0,
+                  "omega": 0.0, "rudder": task.k_0}
+    if options is None:
+        options = {}
+    if not isinstance(options, dict):
+        raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
+    unknown = set(options) - {"state"}
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {sorted(unknown)}; allowed: ['state']")
+    if "state" in options:
+        given = options["state"]
+        if not isinstance(given, dict):
+            raise TypeError(f"options['state'] must be a dict, got {type(given).__name__}")
+        bad = set(given) - set(STATE_OPTION_KEYS)
+        if bad:
+            raise ValueError(f"unknown options['state'] key(s) {sorted(bad)}; "
+                             f"allowed: {list(STATE_OPTION_KEYS)}")
+        out = dict(trim_state)
+        for key, value in given.items():
+            if isinstance(value, bool) or not isinstance(
+                    value, (int, float, np.floating, np.integer)):
+                raise TypeError(f"options['state']['{key}'] must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"options['state']['{key}'] must be finite, got {value!r}")
+            out[key] = float(value)
+        if out["depth"] < 0:
+            raise ValueError(f"options['state']['depth'] must be >= 0 m, got {out['depth']!r}")
+        return out
+    u = rng.uniform(-1.0, 1.0, size=3)
+    alpha = task.alpha_0 + u[1] * start.alpha
+    return {"depth": task.target_depth + u[0] * start.depth, "theta": alpha, "alpha": alpha,
+            "omega": u[2] * start.omega, "rudder": task.k_0}

@@ -1,0 +1,213 @@
+"""SupercavDepthVectorEnv: N vehicles in one numpy batch, on the single env's physics core."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .dynamics import ALPHA, N_STATE, OMEGA, RUDDER, SPEED, THETA, WEIGHT, Y
+from .env import SupercavDepthEnv, start_state
+from .params import OBSERVATION_BOUND
+from .task import TERMINATION_CAUSES
+
+_CAUSES = np.array([None, *TERMINATION_CAUSES], dtype=object)  # index cause + 1
+_BLOCK = 64  # starts drawn ahead per vehicle (see _start_draws)
+
+
+class SupercavDepthVectorEnv(VectorEnv):
+    """``num_envs`` SupercavDepth-v0 vehicles advanced together as a (7, N) numpy batch.
+
+    Same keyword arguments, spaces, rewards, episode ends and infos (batched, each key with its
+    ``_key`` mask) as ``SupercavDepthEnv``, on the same ``dynamics.Plant`` and ``task.Task``.
+    Autoreset is next-step (``metadata["autoreset_mode"]``): the step after an episode ends
+    resets that vehicle and returns its first observation with reward 0.
+
+    Seeding is per vehicle: ``reset(seed=s)`` gives vehicle i the random stream of a single
+    env reset with seed s + i (a list of seeds sets each), so the batch reproduces N single
+    envs under Gymnasium's ``SyncVectorEnv`` exactly, autoresets included.
+
+    ```python
+    >>> import gymnasium as gym
+    >>> import supercav_env
+    >>> envs = gym.make_vec("SupercavDepth-v0", num_envs=3)
+    >>> envs
+    SupercavDepthVectorEnv(SupercavDepth-v0, num_envs=3)
+    >>> obs, infos = envs.reset(seed=0)
+    >>> obs.shape
+    (3, 7)
+
+    ```
+    """
+
+    metadata = {"render_modes": [], "render_fps": 50, "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
+            raise TypeError(f"num_envs must be an int, got {num_envs!r}")
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
+        single = SupercavDepthEnv(**kwargs)  # validates every argument, one place for it
+        self.num_envs = int(num_envs)
+        self.params, self.plant, self.task = single.params, single.plant, single.task
+        self.control_period = single.control_period
+        self.target_depth = single.target_depth
+        self.observation_noise = single.observation_noise
+        self.start = single.start
+        self.render_mode = single.render_mode
+        self.metadata = {**self.metadata, "render_fps": single.metadata["render_fps"]}
+        self.single_observation_space = single.observation_space
+        self.single_action_space = single.action_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.decode_observation = single.decode_observation
+
+        n = self.num_envs
+        self._state: np.ndarray | None = None
+        self._integral = np.zeros(n)
+        self._prev_action = np.zeros(n)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._prev_done = np.zeros(n, dtype=bool)
+        self._rngs: list[np.random.Generator] = []
+        self._options: dict[str, Any] | None = None
+        self._all = np.ones(n, dtype=bool)
+        self._buffer = np.empty((n, _BLOCK, 3))
+        self._cursor = np.full(n, _BLOCK)
+
+    # --- internals ------------------------------------------------------------------------------
+    def _reset_rows(self, rows: np.ndarray) -> None:
+        """Draw new starts for vehicles ``rows``, each from its own stream."""
+        if self._options is not None and "state" in self._options:
+            starts = [start_state(self.task, self.start, self._rngs[0], self._options)] * len(rows)
+            cols = {k: np.array([s[k] for s in starts]) for k in starts[0]}
+        else:
+            u = self._start_draws(rows)  # (len(rows), 3): depth, α, ω, as the single env draws
+            d, task = self.start, self.task
+            alpha = task.alpha_0 + u[:, 1] * d.alpha
+            cols = {"depth": task.target_depth + u[:, 0] * d.depth, "theta": alpha,
+                    "alpha": alpha, "omega": u[:, 2] * d.omega, "rudder": np.full(len(rows), task.k_0)}
+        fresh = self.plant.initial_state(-cols["depth"], cols["theta"], cols["alpha"],
+                                         cols["omega"], cols["rudder"])
+        self._state[:, rows] = fresh
+        self._integral[rows] = 0.0
+        self._prev_action[rows] = (cols["rudder"] - self.task.k_0) / self.params.rudder_authority
+        self._steps[rows] = 0
+
+    def _start_draws(self, rows: np.ndarray) -> np.ndarray:
+        """The three U(−1, 1) start draws of each vehicle in ``rows``, from its own stream.
+
+        Without observation noise the streams hold nothing else, so each is drawn ahead in
+        blocks (a block of 3B uniforms is the same numbers as B draws of 3): one fancy index
+        per step instead of a Python call per vehicle.
+        """
+        if self.observation_noise:  # noise draws interleave: draw one vehicle at a time
+            return np.array([self._rngs[i].uniform(-1.0, 1.0, size=3) for i in rows])
+        empty = rows[self._cursor[rows] >= _BLOCK]
+        for i in empty:
+            self._buffer[i] = self._rngs[i].uniform(-1.0, 1.0, size=3 * _BLOCK).reshape(_BLOCK, 3)
+        self._cursor[empty] = 0
+        u = self._buffer[rows, self._cursor[rows]]
+        self._cursor[rows] += 1
+        return u
+
+    def _observe(self) -> np.ndarray:
+        if not np.isfinite(self._state).all():
+            raise FloatingPointError("the physics produced a non-finite state")
+        obs = self.task.observe(self._state, self._integral)
+        if self.observation_noise:
+            noise = np.stack([g.standard_normal(obs.shape[1]) for g in self._rngs])
+            obs = np.clip(obs + self.observation_noise * noise, -OBSERVATION_BOUND,
+                          OBSERVATION_BOUND)
+        return obs.astype(np.float32)
+
+    def _infos(self, command: np.ndarray, peak: np.ndarray, cause: np.ndarray,
+               terms: dict[str, np.ndarray]) -> dict[str, Any]:
+        s = self._state
+        values = {
+            "depth": -s[Y], "depth_error": -s[Y] - self.target_depth, "alpha": s[ALPHA].copy(),
+            "alpha_peak": peak, "theta": s[THETA].copy(), "omega": s[OMEGA].copy(),
+            "rudder": s[RUDDER].copy(), "rudder_command": command, "weight": s[WEIGHT].copy(),
+            "speed": s[SPEED].copy(), "time": self._steps * self.control_period,
+            "termination": _CAUSES[cause + 1], "reward_terms": terms,
+        }
+        infos: dict[str, Any] = {}
+        for key, value in values.items():
+            if key == "reward_terms":
+                value = {**value, **{f"_{k}": self._all for k in value}}
+            infos[key] = value
+            infos[f"_{key}"] = self._all
+        return infos
+
+    # --- gymnasium API --------------------------------------------------------------------------
+    def reset(self, *, seed: int | list[int] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset every vehicle. ``seed``: an int s (vehicle i gets s + i), a list of N seeds,
+        or None (continue each vehicle's stream; fresh entropy on the first reset)."""
+        n = self.num_envs
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds: list[int | None] = [int(seed) + i for i in range(n)]
+        elif seed is None:
+            seeds = [None] * n
+        elif isinstance(seed, (list, tuple)) and len(seed) == n:
+            seeds = list(seed)
+        else:
+            raise ValueError(f"seed must be an int, None or a list of {n} seeds, got {seed!r}")
+        if seed is not None or not self._rngs:
+            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+            self._cursor[:] = _BLOCK
+        if seed is not None:
+            super().reset(seed=seeds[0])
+        start_state(self.task, self.start, np.random.default_rng(0), options)  # validate first
+        self._options = options
+        self._state = np.empty((N_STATE, n))
+        self._reset_rows(np.arange(n))
+        self._prev_done[:] = False
+        zero = np.zeros(n)
+        terms = {"depth": zero, "alpha": zero.copy(), "rudder_rate": zero.copy(),
+                 "termination": zero.copy()}
+        obs = self._observe()
+        infos = self._infos(self._state[RUDDER].copy(), np.abs(self._state[ALPHA]),
+                            np.full(n, -1), terms)
+        return obs, infos
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                 np.ndarray, dict[str, Any]]:
+        if self._state is None:
+            raise RuntimeError("call reset() before step()")
+        n = self.num_envs
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape not in ((n, 1), (n,)):
+            raise ValueError(f"actions must have shape ({n}, 1), got shape {a.shape}")
+        a = a.reshape(n)
+        if not np.isfinite(a).all():
+            raise ValueError(f"actions must be finite, got {a[~np.isfinite(a)][:3]} among them")
+        a = np.clip(a, -1.0, 1.0)
+        task = self.task
+        command = task.command(a)
+        self._state, peak = self.plant.step(self._state, command, self._steps * self.control_period)
+        self._steps += 1
+        self._integral = task.integrate_error(self._integral, self._state)
+        cause = task.termination(self._state, peak)
+        terminated = cause >= 0
+        truncated = ~terminated & (self._steps >= task.n_steps)
+        terms = task.reward_terms(self._state, peak, a, self._prev_action, terminated,
+                                  task.n_steps - self._steps)
+        self._prev_action = a
+
+        done = self._prev_done
+        if done.any():  # next-step autoreset: these vehicles start a new episode instead
+            rows = np.flatnonzero(done)
+            self._reset_rows(rows)
+            for term in terms.values():
+                term[rows] = 0.0
+            terminated[rows] = truncated[rows] = False
+            cause[rows] = -1
+            command[rows] = self._state[RUDDER, rows]
+            peak[rows] = np.abs(self._state[ALPHA, rows])
+        reward = terms["depth"] + terms["alpha"] + terms["rudder_rate"] + terms["termination"]
+        self._prev_done = terminated | truncated
+        obs = self._observe()
+        return obs, reward, terminated, truncated, self._infos(command, peak, cause, terms)
