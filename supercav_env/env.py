@@ -10,10 +10,12 @@ import numpy as np
 from gymnasium import spaces
 
 from .dynamics import Y, Plant
+from collections import deque
+
+from . import dynamics
 from .params import (
     CONTROL_PERIOD, EPISODE_TIME, OBSERVATION_BOUND, PAPER_CONTROL_PERIOD, TARGET_DEPTH,
-    RewardWeights,
-    StartDistribution, VehicleParams, rocket_weight_rate,
+    RandomizationRanges, RewardWeights, StartDistribution, VehicleParams, rocket_weight_rate,
 )
 from .task import OBSERVATION_NAMES, TERMINATION_CAUSES, Task, steps_for
 
@@ -92,6 +94,16 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     Scales and offsets are those of the nominal `params`. `observation_noise` adds Gaussian noise
     of that standard deviation to each scaled component (the physics is unaffected).
 
+    ## Domain randomisation
+
+    Off by default. `domain_randomization=True` (or a dict overriding fields of
+    `supercav_env.params.RandomizationRanges`) draws at every reset, from `self.np_random`: each
+    hydrodynamic coefficient ±15 %, mass ±5 %, J_z ±15 %, k_G ±50 %, speed ±5 %, rudder
+    conversion time ±50 %, an observation-noise std U(0, 0.01) and an observation delay of 0 or
+    1 steps; the start is 1.5 × wider and about the drawn vehicle's own trim. The episode's
+    vehicle is `env.unwrapped.true_params`; `params`, the observation scaling, the action's
+    k_0 and the reward stay nominal (a controller knows only the nominal vehicle).
+
     ## Rewards
 
     With r = Δt / 20 ms, e = h − h_c, a the action and α̂ the largest |α| within the step:
@@ -146,6 +158,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     | `observation_noise`        | float         | 0.0              | std of noise on scaled obs      |
     | `start`                    | StartDistribution | defaults     | start perturbation ranges       |
     | `reward_weights`           | RewardWeights | defaults         | reward weights                  |
+    | `domain_randomization`     | bool or dict  | False            | per-episode vehicle draws       |
     | `render_mode`              | None          | None             | rendering is not available yet  |
 
     Info (a fresh dict every step, SI units): depth, depth_error, alpha, alpha_peak, theta,
@@ -174,6 +187,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         observation_noise: float = 0.0,
         start: StartDistribution | None = None,
         reward_weights: RewardWeights | None = None,
+        domain_randomization: bool | dict[str, float] | RandomizationRanges = False,
         render_mode: str | None = None,
     ) -> None:
         if params is None:
@@ -209,7 +223,9 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
                 f"render_mode must be one of {self.metadata['render_modes'] + [None]}, "
                 f"got {render_mode!r}")
 
+        self.randomization = RandomizationRanges.from_argument(domain_randomization)
         self.params = params
+        self.true_params = params
         self.scenario = scenario
         self.control_period = period
         self.episode_time = episode_time
@@ -228,6 +244,9 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             -OBSERVATION_BOUND, OBSERVATION_BOUND, shape=(len(OBSERVATION_NAMES),),
             dtype=np.float32)
 
+        self._nominal_plant = self.plant
+        self._noise = self.observation_noise  # this episode's noise std (scaled units)
+        self._delayed: deque[np.ndarray] = deque(maxlen=1)  # observations not yet seen
         self._x: list[float] | None = None  # physical state, dynamics.STATE_NAMES order
         self._integral = 0.0  # ∫(h − h_c) dt, m·s
         self._prev_action = 0.0
@@ -254,10 +273,13 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         if not all(map(math.isfinite, self._x)):  # never silently clip a NaN or inf away
             raise FloatingPointError(f"the physics produced a non-finite state {self._x}")
         obs = self.task.observe_one(self._x, self._integral)
-        if self.observation_noise:
-            obs = obs + self.observation_noise * self.np_random.standard_normal(obs.shape)
+        if self._noise:
+            obs = obs + self._noise * self.np_random.standard_normal(obs.shape)
             obs = np.clip(obs, -OBSERVATION_BOUND, OBSERVATION_BOUND).astype(np.float32)
-        return obs
+        if self._delayed.maxlen == 1:
+            return obs
+        self._delayed.append(obs)
+        return self._delayed[0].copy()
 
     def _info(self, command: float, alpha_peak: float, termination: str | None,
               reward_terms: dict[str, float]) -> dict[str, Any]:
@@ -278,21 +300,31 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             "reward_terms": reward_terms,
         }
 
-    def _start_state(self, options: dict[str, Any] | None) -> dict[str, float]:
-        return start_state(self.task, self.start, self.np_random, options)
-
     # --- gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        s = self._start_state(options)
+        start, trim = self.start, None
+        if self.randomization is not None:
+            r = self.randomization
+            self.true_params, extra_noise, delay = r.draw(self.params, self.np_random)
+            self.plant = Plant(self.true_params, self.control_period)
+            self._noise = self.observation_noise + extra_noise
+            self._delayed = deque(maxlen=delay + 1)
+            start = StartDistribution(start.depth * r.start, start.alpha * r.start,
+                                      start.omega * r.start)
+            trim = tuple(float(x) for x in dynamics.trim(self.true_params))
+        s = start_state(self.task, start, self.np_random, options, trim)
         self._x = self.plant.initial_state(
             -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])[:, 0].tolist()
         self._integral = 0.0
         self._prev_action = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
         self._steps = 0
         zero_terms = {"depth": 0.0, "alpha": 0.0, "rudder_rate": 0.0, "termination": 0.0}
-        return self._observation(), self._info(s["rudder"], abs(s["alpha"]), None, zero_terms)
+        obs = self._observation()
+        for _ in range(self._delayed.maxlen - 1):  # a delayed start sees its first state
+            self._delayed.append(obs)
+        return obs, self._info(s["rudder"], abs(s["alpha"]), None, zero_terms)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._x is None:
@@ -333,15 +365,18 @@ def _action_value(action: Any) -> float:
 
 
 def start_state(task: Task, start: StartDistribution, rng: np.random.Generator,
-                options: dict[str, Any] | None) -> dict[str, float]:
+                options: dict[str, Any] | None, trim: tuple[float, float] | None = None
+                ) -> dict[str, float]:
     """The physical start of an episode (SI units, keys ``STATE_OPTION_KEYS``).
 
     ``options["state"]`` sets any of the keys exactly, the rest at their trim values at the
     target depth; without it the start is trim perturbed by ``start``'s uniform draws from
-    ``rng`` (three draws: depth, α, ω, in that order). Bad options raise naming the key.
+    ``rng`` (three draws: depth, α, ω, in that order). ``trim`` = (α_0, k_0) of the vehicle
+    (default: the task's nominal trim). Bad options raise naming the key.
     """
-    trim_state = {"depth": task.target_depth, "theta": task.alpha_0, "alpha": task.alpha_0,
-                  "omega": 0.0, "rudder": task.k_0}
+    alpha_0, k_0 = (task.alpha_0, task.k_0) if trim is None else trim
+    trim_state = {"depth": task.target_depth, "theta": alpha_0, "alpha": alpha_0,
+                  "omega": 0.0, "rudder": k_0}
     if options is None:
         options = {}
     if not isinstance(options, dict):
@@ -369,6 +404,6 @@ def start_state(task: Task, start: StartDistribution, rng: np.random.Generator,
             raise ValueError(f"options['state']['depth'] must be >= 0 m, got {out['depth']!r}")
         return out
     u = rng.uniform(-1.0, 1.0, size=3)
-    alpha = task.alpha_0 + u[1] * start.alpha
+    alpha = alpha_0 + u[1] * start.alpha
     return {"depth": task.target_depth + u[0] * start.depth, "theta": alpha, "alpha": alpha,
-            "omega": u[2] * start.omega, "rudder": task.k_0}
+            "omega": u[2] * start.omega, "rudder": k_0}

@@ -235,3 +235,100 @@ class RewardWeights:
     rudder_rate_weight: float = 0.01
     """-: cost per 20 ms of a full-range (Δa = 1) change of action between steps."""
 
+
+
+HYDRODYNAMIC_FIELDS = (
+    "lift_rudder", "lift_alpha", "lift_omega", "moment_rudder", "moment_alpha_stable",
+    "moment_alpha_beyond", "moment_omega",
+)
+"""The non-dimensional coefficients of eqs. (8)-(13) that domain randomisation scales."""
+
+
+@dataclass(frozen=True)
+class RandomizationRanges:
+    """Ranges of domain randomisation (``domain_randomization=True`` or a dict of these fields).
+
+    Each relative field r draws a factor U(1 − r, 1 + r) per episode, independently per
+    quantity. Estimates of plausible uncertainty for a vehicle whose coefficients come from a
+    component build-up (model.md §4), not measured data.
+    """
+
+    hydrodynamics: float = 0.15
+    """-: each coefficient of ``HYDRODYNAMIC_FIELDS`` scaled by U(0.85, 1.15)."""
+    mass: float = 0.05
+    """-: mass m (and so G_0 = m g) scaled by U(0.95, 1.05)."""
+    inertia: float = 0.15
+    """-: J_z scaled by U(0.85, 1.15)."""
+    weight_rate: float = 0.5
+    """-: every k_G of the weight ramp scaled by U(0.5, 1.5) (fuel flow and density)."""
+    speed: float = 0.05
+    """-: cruise speed scaled by U(0.95, 1.05) (190-210 m/s)."""
+    servo_time: float = 0.5
+    """-: head-rudder conversion time t_conv scaled by U(0.5, 1.5) (10-30 ms)."""
+    start: float = 1.5
+    """-: the start perturbation ranges (StartDistribution) multiplied by this (not drawn)."""
+    observation_noise: float = 0.01
+    """-: std of Gaussian noise on each scaled observation component, drawn U(0, this) per
+    episode (added to the ``observation_noise`` argument)."""
+    observation_delay: int = 1
+    """steps: the observation lags the state by an integer drawn from {0, ..., this}."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name == "observation_delay":
+                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                    raise ValueError(f"domain_randomization['observation_delay'] must be an "
+                                     f"int >= 0 (steps), got {value!r}")
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise TypeError(f"domain_randomization['{f.name}'] must be a number, got {value!r}")
+            upper = math.inf if f.name in ("start", "observation_noise") else 1.0
+            if not (0.0 <= value < upper) or not math.isfinite(value):
+                allowed = ">= 0" if upper == math.inf else "in [0, 1)"
+                raise ValueError(f"domain_randomization['{f.name}'] must be {allowed}, "
+                                 f"got {value!r}")
+
+    @classmethod
+    def from_argument(cls, value: object) -> "RandomizationRanges | None":
+        """The ranges for the env's ``domain_randomization`` argument: False/None (off), True
+        (these defaults) or a dict overriding some fields."""
+        if value is None or value is False:
+            return None
+        if value is True:
+            return cls()
+        if isinstance(value, cls):
+            return value
+        if isinstance(value, dict):
+            unknown = set(value) - {f.name for f in dataclasses.fields(cls)}
+            if unknown:
+                raise ValueError(
+                    f"unknown domain_randomization key(s) {sorted(unknown)}; allowed: "
+                    f"{[f.name for f in dataclasses.fields(cls)]}")
+            return cls(**value)
+        raise TypeError(f"domain_randomization must be a bool or a dict of ranges, got {value!r}")
+
+    def draw(self, nominal: VehicleParams, rng: "object") -> tuple[VehicleParams, float, int]:
+        """One episode's vehicle, extra noise std and delay, drawn from ``rng`` (a numpy
+        Generator) in a fixed order. Draws that give an infeasible trim are drawn again."""
+        for _ in range(100):
+            u = rng.uniform(-1.0, 1.0, size=len(HYDRODYNAMIC_FIELDS) + 5)
+            changes: dict[str, object] = {
+                name: getattr(nominal, name) * (1.0 + self.hydrodynamics * u[i])
+                for i, name in enumerate(HYDRODYNAMIC_FIELDS)}
+            j = len(HYDRODYNAMIC_FIELDS)
+            changes["mass"] = nominal.mass * (1.0 + self.mass * u[j])
+            changes["inertia"] = nominal.inertia * (1.0 + self.inertia * u[j + 1])
+            factor = 1.0 + self.weight_rate * u[j + 2]
+            changes["weight_ramp"] = tuple((d, r * factor) for d, r in nominal.weight_ramp)
+            changes["speed"] = nominal.speed * (1.0 + self.speed * u[j + 3])
+            changes["rudder_conversion_time"] = (
+                nominal.rudder_conversion_time * (1.0 + self.servo_time * u[j + 4]))
+            noise = float(rng.uniform(0.0, self.observation_noise))
+            delay = int(rng.integers(0, self.observation_delay + 1))
+            try:
+                return dataclasses.replace(nominal, **changes), noise, delay
+            except ValueError:  # an infeasible trim: draw again
+                continue
+        raise ValueError("domain_randomization ranges give an infeasible trim in 100 draws; "
+                         "narrow them")

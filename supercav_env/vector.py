@@ -26,6 +26,9 @@ class SupercavDepthVectorEnv(VectorEnv):
     Autoreset is next-step (``metadata["autoreset_mode"]``): the step after an episode ends
     resets that vehicle and returns its first observation with reward 0.
 
+    With ``domain_randomization`` each vehicle has its own plant, and the vehicles are stepped
+    one by one (single environments inside, the same semantics; slower).
+
     Seeding is per vehicle: ``reset(seed=s)`` gives vehicle i the random stream of a single
     env reset with seed s + i (a list of seeds sets each), so the batch reproduces N single
     envs under Gymnasium's ``SyncVectorEnv`` exactly, autoresets included.
@@ -52,6 +55,9 @@ class SupercavDepthVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
         single = SupercavDepthEnv(**kwargs)  # validates every argument, one place for it
         self.num_envs = int(num_envs)
+        # With domain randomisation every vehicle has its own plant: step them one by one.
+        self._envs = ([single] + [SupercavDepthEnv(**kwargs) for _ in range(num_envs - 1)]
+                      if single.randomization is not None else None)
         self.params, self.plant, self.task = single.params, single.plant, single.task
         self.control_period = single.control_period
         self.target_depth = single.target_depth
@@ -116,12 +122,12 @@ class SupercavDepthVectorEnv(VectorEnv):
     def _observe(self) -> np.ndarray:
         if not np.isfinite(self._state).all():
             raise FloatingPointError("the physics produced a non-finite state")
-        obs = self.task.observe(self._state, self._integral)
-        if self.observation_noise:
+        obs = self.task.observe(self._state, self._integral).astype(np.float32)
+        if self.observation_noise:  # as the single env: noise on the float32 observation
             noise = np.stack([g.standard_normal(obs.shape[1]) for g in self._rngs])
             obs = np.clip(obs + self.observation_noise * noise, -OBSERVATION_BOUND,
-                          OBSERVATION_BOUND)
-        return obs.astype(np.float32)
+                          OBSERVATION_BOUND).astype(np.float32)
+        return obs
 
     def _infos(self, command: np.ndarray, peak: np.ndarray, cause: np.ndarray,
                terms: dict[str, np.ndarray]) -> dict[str, Any]:
@@ -141,6 +147,38 @@ class SupercavDepthVectorEnv(VectorEnv):
             infos[f"_{key}"] = self._all
         return infos
 
+    def _stack(self, infos: list[dict[str, Any]]) -> dict[str, Any]:
+        """Batch per-vehicle info dicts the way ``_infos`` lays them out."""
+        out: dict[str, Any] = {}
+        for key in infos[0]:
+            if key == "reward_terms":
+                terms = {k: np.array([i[key][k] for i in infos]) for k in infos[0][key]}
+                out[key] = {**terms, **{f"_{k}": self._all for k in terms}}
+            elif key == "termination":
+                out[key] = np.array([i[key] for i in infos], dtype=object)
+            else:
+                out[key] = np.array([i[key] for i in infos])
+            out[f"_{key}"] = self._all
+        return out
+
+    def _reset_loop(self, seeds: list[int | None], options: dict[str, Any] | None):
+        results = [e.reset(seed=s, options=options) for e, s in zip(self._envs, seeds)]
+        self._prev_done[:] = False
+        return np.stack([r[0] for r in results]), self._stack([r[1] for r in results])
+
+    def _step_loop(self, a: np.ndarray):
+        obs, rew, term, trunc, infos = [], np.zeros(self.num_envs), np.zeros(self.num_envs, bool), \
+            np.zeros(self.num_envs, bool), []
+        for i, env in enumerate(self._envs):
+            if self._prev_done[i]:
+                o, info = env.reset(options=self._options)
+            else:
+                o, rew[i], term[i], trunc[i], info = env.step(a[i:i + 1])
+            obs.append(o)
+            infos.append(info)
+        self._prev_done = term | trunc
+        return np.stack(obs), rew, term, trunc, self._stack(infos)
+
     # --- gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | list[int] | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
@@ -155,6 +193,9 @@ class SupercavDepthVectorEnv(VectorEnv):
             seeds = list(seed)
         else:
             raise ValueError(f"seed must be an int, None or a list of {n} seeds, got {seed!r}")
+        if self._envs is not None:
+            self._options = options
+            return self._reset_loop(seeds, options)
         if seed is not None or not self._rngs:
             self._rngs = [seeding.np_random(s)[0] for s in seeds]
             self._cursor[:] = _BLOCK
@@ -175,7 +216,7 @@ class SupercavDepthVectorEnv(VectorEnv):
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                  np.ndarray, dict[str, Any]]:
-        if self._state is None:
+        if self._state is None and self._envs is None:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
         a = np.asarray(actions, dtype=np.float64)
@@ -185,6 +226,8 @@ class SupercavDepthVectorEnv(VectorEnv):
         if not np.isfinite(a).all():
             raise ValueError(f"actions must be finite, got {a[~np.isfinite(a)][:3]} among them")
         a = np.clip(a, -1.0, 1.0)
+        if self._envs is not None:
+            return self._step_loop(a)
         task = self.task
         command = task.command(a)
         self._state, peak = self.plant.step(self._state, command, self._steps * self.control_period)

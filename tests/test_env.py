@@ -231,3 +231,55 @@ def test_paper_scenario_booster_then_sustainer() -> None:
     # 0.5 s of booster: the weight drops by 56.8 N, then 4.224 N/s
     assert env.params.initial_weight - out[3][4]["weight"] == pytest.approx(
         113.636 * 0.5 + 4.22375 * 0.22, rel=1e-4)
+
+
+def test_domain_randomization_draws_within_ranges_and_is_seeded() -> None:
+    env = SupercavDepthEnv(domain_randomization=True)
+    nominal = env.params
+    speeds, delays = [], set()
+    for seed in range(60):
+        env.reset(seed=seed)
+        p = env.true_params
+        assert 0.95 * nominal.speed <= p.speed <= 1.05 * nominal.speed
+        assert 0.85 * nominal.lift_alpha <= p.lift_alpha <= 1.15 * nominal.lift_alpha
+        assert 0.5 * nominal.weight_ramp[0][1] <= p.weight_ramp[0][1] <= 1.5 * nominal.weight_ramp[0][1]
+        speeds.append(p.speed)
+        delays.add(env._delayed.maxlen - 1)
+        assert env.params is nominal  # the nominal vehicle, scaling and k_0 stay
+    assert len(set(speeds)) == 60 and delays == {0, 1}
+    env.reset(seed=3)
+    first = env.true_params
+    env.reset(seed=3)
+    assert env.true_params == first
+    # off: the nominal vehicle every episode
+    off = SupercavDepthEnv()
+    off.reset(seed=3)
+    assert off.true_params is off.params
+
+
+def test_domain_randomization_starts_at_the_drawn_trim_and_delays() -> None:
+    from supercav_env import dynamics
+    env = SupercavDepthEnv(domain_randomization={"observation_delay": 1, "observation_noise": 0.0})
+    for seed in range(20):
+        obs0, info = env.reset(seed=seed, options={"state": {}})
+        alpha_0, k_0 = dynamics.trim(env.true_params)
+        assert info["alpha"] == pytest.approx(alpha_0) and info["rudder"] == pytest.approx(k_0)
+        obs1 = env.step(np.zeros(1, np.float32))[0]
+        obs2 = env.step(np.zeros(1, np.float32))[0]
+        if env._delayed.maxlen == 2:  # one step late: the first step still shows the start
+            np.testing.assert_array_equal(obs1, obs0)
+            assert not np.array_equal(obs2, obs1)
+        else:
+            assert not np.array_equal(obs1, obs0)
+
+
+@pytest.mark.parametrize("value, error, message", [
+    ({"speed": 1.5}, ValueError, r"domain_randomization\['speed'\] must be in \[0, 1\)"),
+    ({"mass": -0.1}, ValueError, r"domain_randomization\['mass'\]"),
+    ({"wind": 0.1}, ValueError, r"unknown domain_randomization key\(s\) \['wind'\]"),
+    ({"observation_delay": 0.5}, ValueError, r"observation_delay'\] must be an int >= 0"),
+    ("yes", TypeError, "domain_randomization must be a bool or a dict"),
+])
+def test_bad_domain_randomization_raises(value, error, message: str) -> None:
+    with pytest.raises(error, match=message):
+        SupercavDepthEnv(domain_randomization=value)

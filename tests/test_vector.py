@@ -1,0 +1,126 @@
+"""The native vector env against N single envs, and its Gymnasium contract."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import data_equivalence
+
+import supercav_env
+from supercav_env import SupercavDepthVectorEnv
+
+FLOAT_KEYS = ("depth", "depth_error", "alpha", "alpha_peak", "theta", "omega", "rudder",
+              "rudder_command", "weight", "speed", "time")
+
+
+def _pair(n: int, **kwargs):
+    native = gym.make_vec("SupercavDepth-v0", num_envs=n, **kwargs)
+    sync = gym.make_vec("SupercavDepth-v0", num_envs=n, vectorization_mode="sync", **kwargs)
+    return native, sync
+
+
+def _compare(native, sync, steps: int, amplitude: float, seed: int = 3) -> tuple[float, int]:
+    """Max difference of rewards and float infos over a run with random actions, and the
+    number of episodes that ended (so the run crosses autoresets)."""
+    o1, i1 = native.reset(seed=seed)
+    o2, i2 = sync.reset(seed=seed)
+    np.testing.assert_array_equal(o1, o2)
+    rng = np.random.default_rng(seed)
+    worst, ended = 0.0, 0
+    for _ in range(steps):
+        a = rng.uniform(-amplitude, amplitude, (native.num_envs, 1)).astype(np.float32)
+        r1, r2 = native.step(a), sync.step(a)
+        np.testing.assert_array_equal(r1[2], r2[2])
+        np.testing.assert_array_equal(r1[3], r2[3])
+        assert list(r1[4]["termination"]) == list(r2[4]["termination"])
+        np.testing.assert_allclose(r1[0], r2[0], rtol=0, atol=2e-6)  # float32 rounding only
+        worst = max(worst, float(np.abs(r1[1] - r2[1]).max()))
+        for key in FLOAT_KEYS:
+            worst = max(worst, float(np.abs(r1[4][key] - r2[4][key]).max()))
+        for key in ("depth", "alpha", "rudder_rate", "termination"):
+            worst = max(worst, float(np.abs(r1[4]["reward_terms"][key]
+                                            - r2[4]["reward_terms"][key]).max()))
+        ended += int(r1[2].sum() + r1[3].sum())
+    return worst, ended
+
+
+def test_make_vec_returns_the_native_vector_env() -> None:
+    envs = gym.make_vec("SupercavDepth-v0", num_envs=4)
+    assert isinstance(envs, SupercavDepthVectorEnv)
+    assert envs.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    assert envs.observation_space.shape == (4, 7) and envs.action_space.shape == (4, 1)
+    assert envs.single_observation_space == supercav_env.SupercavDepthEnv().observation_space
+
+
+@pytest.mark.parametrize("amplitude", [0.3, 1.0])
+def test_same_trajectories_as_single_envs_across_autoresets(amplitude: float) -> None:
+    """Seeds s + i, the same actions: equal to SyncVectorEnv of single envs within 1e-12,
+    over enough steps that episodes end (by α-limit with full random rudder) and restart."""
+    native, sync = _pair(8)
+    worst, ended = _compare(native, sync, 450, amplitude)
+    assert worst <= 1e-12
+    assert ended >= 16
+
+
+def test_same_trajectories_with_noise_and_at_paper_sampling() -> None:
+    native, sync = _pair(4, observation_noise=0.02, control_period=0.24)
+    worst, ended = _compare(native, sync, 60, 0.5)
+    assert worst <= 1e-12 and ended >= 8
+
+
+def test_same_trajectories_with_domain_randomization() -> None:
+    native, sync = _pair(3, domain_randomization=True)
+    worst, ended = _compare(native, sync, 250, 0.2)
+    assert worst == 0.0 and ended >= 3
+
+
+def test_reset_options_apply_to_every_vehicle_and_autoreset() -> None:
+    envs = gym.make_vec("SupercavDepth-v0", num_envs=3)
+    obs, infos = envs.reset(seed=0, options={"state": {"depth": 2.4}})
+    np.testing.assert_allclose(infos["depth"], 2.4)
+    assert infos["_depth"].all()
+    ones = np.ones((3, 1), np.float32)
+    for _ in range(10):
+        obs, rew, term, trunc, infos = envs.step(ones)  # full rudder: α-limit
+        if term.all():
+            break
+    assert list(infos["termination"]) == ["alpha_limit"] * 3
+    obs, rew, term, trunc, infos = envs.step(ones)
+    np.testing.assert_allclose(infos["depth"], 2.4)  # restarted from the same option
+    np.testing.assert_array_equal(rew, 0.0)
+    assert not term.any() and list(infos["termination"]) == [None] * 3
+
+
+def test_seeding_is_reproducible_and_per_vehicle() -> None:
+    a = gym.make_vec("SupercavDepth-v0", num_envs=3)
+    b = gym.make_vec("SupercavDepth-v0", num_envs=3)
+    oa, _ = a.reset(seed=[5, 6, 7])
+    ob, _ = b.reset(seed=5)
+    assert data_equivalence(oa, ob)
+    single = supercav_env.SupercavDepthEnv()
+    for i in range(3):
+        np.testing.assert_array_equal(single.reset(seed=5 + i)[0], oa[i])
+
+
+@pytest.mark.parametrize("actions, message", [
+    (np.full((2, 1), np.nan, np.float32), "actions must be finite"),
+    (np.zeros((3, 1), np.float32), r"actions must have shape \(2, 1\), got shape \(3, 1\)"),
+])
+def test_bad_actions_raise(actions, message: str) -> None:
+    envs = gym.make_vec("SupercavDepth-v0", num_envs=2)
+    envs.reset(seed=0)
+    with pytest.raises(ValueError, match=message):
+        envs.step(actions)
+
+
+def test_bad_arguments_raise() -> None:
+    with pytest.raises(ValueError, match="num_envs must be >= 1"):
+        SupercavDepthVectorEnv(num_envs=0)
+    with pytest.raises(ValueError, match="control_period"):
+        SupercavDepthVectorEnv(num_envs=2, control_period=-1.0)
+    envs = SupercavDepthVectorEnv(num_envs=2)
+    with pytest.raises(ValueError, match="seed must be an int, None or a list of 2 seeds"):
+        envs.reset(seed=[1, 2, 3])
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\)"):
+        envs.reset(options={"low": 0})
