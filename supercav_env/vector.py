@@ -119,18 +119,27 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._cursor[rows] += 1
         return u
 
-    def _observe(self) -> np.ndarray:
-        if not np.isfinite(self._state).all():
+    def _observe(self, rows: np.ndarray | None = None) -> np.ndarray:
+        """Observe vehicles ``rows`` (default all; noise drawn only for them); the others keep
+        the observation they last returned."""
+        state = self._state if rows is None else self._state[:, rows]
+        if not np.isfinite(state).all():
             raise FloatingPointError("the physics produced a non-finite state")
-        obs = self.task.observe(self._state, self._integral).astype(np.float32)
+        integral = self._integral if rows is None else self._integral[rows]
+        obs = self.task.observe(state, integral).astype(np.float32)
         if self.observation_noise:  # as the single env: noise on the float32 observation
-            noise = np.stack([g.standard_normal(obs.shape[1]) for g in self._rngs])
+            rngs = self._rngs if rows is None else [self._rngs[i] for i in rows]
+            noise = np.stack([g.standard_normal(obs.shape[1]) for g in rngs])
             obs = np.clip(obs + self.observation_noise * noise, -OBSERVATION_BOUND,
                           OBSERVATION_BOUND).astype(np.float32)
-        return obs
+        if rows is None:
+            self._obs = obs
+            return obs.copy()
+        self._obs[rows] = obs
+        return self._obs.copy()
 
     def _infos(self, command: np.ndarray, peak: np.ndarray, cause: np.ndarray,
-               terms: dict[str, np.ndarray]) -> dict[str, Any]:
+               terms: dict[str, np.ndarray], mask: np.ndarray | None = None) -> dict[str, Any]:
         s = self._state
         values = {
             "depth": -s[Y], "depth_error": -s[Y] - self.target_depth, "alpha": s[ALPHA].copy(),
@@ -139,32 +148,68 @@ class SupercavDepthVectorEnv(VectorEnv):
             "speed": s[SPEED].copy(), "time": self._steps * self.control_period,
             "termination": _CAUSES[cause + 1], "reward_terms": terms,
         }
+        if mask is None:
+            mask = self._all
         infos: dict[str, Any] = {}
         for key, value in values.items():
             if key == "reward_terms":
-                value = {**value, **{f"_{k}": self._all for k in value}}
+                value = {**value, **{f"_{k}": mask for k in value}}
             infos[key] = value
-            infos[f"_{key}"] = self._all
+            infos[f"_{key}"] = mask
         return infos
 
-    def _stack(self, infos: list[dict[str, Any]]) -> dict[str, Any]:
+    def _partial_reset(self, mask: np.ndarray, seed: Any, options: dict[str, Any] | None
+                       ) -> tuple[np.ndarray, dict[str, Any]]:
+        if self._state is None and self._envs is None:
+            raise RuntimeError("call reset() without a reset_mask first")
+        rows = np.flatnonzero(mask)
+        if seed is not None:
+            seeds = [int(seed) + i for i in range(self.num_envs)] if isinstance(
+                seed, (int, np.integer)) else list(seed)
+        if self._envs is not None:
+            for i in rows:
+                self._last_obs[i], self._last_infos[i] = self._envs[i].reset(
+                    seed=None if seed is None else seeds[i], options=options)
+            self._prev_done[rows] = False
+            return np.stack(self._last_obs), self._stack(self._last_infos, mask)
+        if seed is not None:
+            for i in rows:
+                self._rngs[i] = seeding.np_random(seeds[i])[0]
+                self._cursor[i] = _BLOCK
+        start_state(self.task, self.start, np.random.default_rng(0), options)  # validate
+        self._options = options
+        self._reset_rows(rows)
+        self._prev_done[rows] = False
+        obs = self._observe(rows)
+        zero = np.zeros(self.num_envs)
+        terms = {k: zero.copy() for k in ("depth", "alpha", "rudder_rate", "termination")}
+        infos = self._infos(self._state[RUDDER].copy(), np.abs(self._state[ALPHA]),
+                            np.full(self.num_envs, -1), terms, mask)
+        return obs, infos
+
+    def _stack(self, infos: list[dict[str, Any]], mask: np.ndarray | None = None
+               ) -> dict[str, Any]:
         """Batch per-vehicle info dicts the way ``_infos`` lays them out."""
+        if mask is None:
+            mask = self._all
         out: dict[str, Any] = {}
         for key in infos[0]:
             if key == "reward_terms":
                 terms = {k: np.array([i[key][k] for i in infos]) for k in infos[0][key]}
-                out[key] = {**terms, **{f"_{k}": self._all for k in terms}}
+                out[key] = {**terms, **{f"_{k}": mask for k in terms}}
             elif key == "termination":
                 out[key] = np.array([i[key] for i in infos], dtype=object)
             else:
                 out[key] = np.array([i[key] for i in infos])
-            out[f"_{key}"] = self._all
+            out[f"_{key}"] = mask
         return out
 
     def _reset_loop(self, seeds: list[int | None], options: dict[str, Any] | None):
         results = [e.reset(seed=s, options=options) for e, s in zip(self._envs, seeds)]
         self._prev_done[:] = False
-        return np.stack([r[0] for r in results]), self._stack([r[1] for r in results])
+        self._last_obs = [r[0] for r in results]
+        self._last_infos = [r[1] for r in results]
+        return np.stack(self._last_obs), self._stack(self._last_infos)
 
     def _step_loop(self, a: np.ndarray):
         obs, rew, term, trunc, infos = [], np.zeros(self.num_envs), np.zeros(self.num_envs, bool), \
@@ -177,14 +222,28 @@ class SupercavDepthVectorEnv(VectorEnv):
             obs.append(o)
             infos.append(info)
         self._prev_done = term | trunc
+        self._last_obs, self._last_infos = obs, infos
         return np.stack(obs), rew, term, trunc, self._stack(infos)
 
     # --- gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | list[int] | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset every vehicle. ``seed``: an int s (vehicle i gets s + i), a list of N seeds,
-        or None (continue each vehicle's stream; fresh entropy on the first reset)."""
+        or None (continue each vehicle's stream; fresh entropy on the first reset).
+
+        ``options["reset_mask"]`` (bool array of shape (N,)) resets only those vehicles, as
+        Gymnasium's ``SyncVectorEnv`` does; the others keep their state and their pending
+        autoreset is cleared only where the mask is true.
+        """
         n = self.num_envs
+        if options is not None and "reset_mask" in options:
+            options = dict(options)
+            mask = options.pop("reset_mask")
+            if not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_
+                    and mask.shape == (n,)):
+                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},), "
+                                 f"got {mask!r}")
+            return self._partial_reset(mask, seed, options or None)
         if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
             seeds: list[int | None] = [int(seed) + i for i in range(n)]
         elif seed is None:
