@@ -252,7 +252,8 @@ class Plant:
         self.coefficients = coefficients(params)
         self._PT, self._E_s, self._E_b, self._n_sub = _step_matrices(params, self.control_period)
         self.ramp = weight_ramp(params)
-        self._exact_ok = params.servo == "lag"
+        self._exact_ok = params.servo == "lag" and params.speed_model == "constant"
+        self.thrust = WeightRamp(params.thrust)  # piecewise-constant T(t): its ``rate`` is T
         self._n_rk4 = max(1, math.ceil(self.control_period / MAX_SUBSTEP - 1e-9))
         self._alpha_limit = params.alpha_limit
         A4, B4 = state_matrices(params, servo=False)
@@ -395,6 +396,8 @@ class Plant:
         with (A, b_k, b_G) the linear model of ``state_matrices`` (constant speed).
         """
         p = self.params
+        if p.speed_model == "varying":
+            return self._rk4_varying(state, command, time)
         n = self._n_rk4
         h = self.control_period / n
         A, b_k, b_G, jump = self._rk4_model
@@ -425,4 +428,45 @@ class Plant:
         new[:4] = x
         new[RUDDER], new[WEIGHT] = rudder[-1], weight[-1]
         new[SPEED] = state[SPEED]
+        return new, peak
+
+    def _rk4_varying(self, state: np.ndarray, command: np.ndarray, time: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """RK4 of eqs. (3)-(7) with the speed as a state (``speed_model="varying"``):
+        v̇ = (T(t) − D(v))/m − g sin Θ, D = ½ ρ A_b C_D v² (eq. 1), and the coefficients
+        (8)-(13) recomputed from v at every stage."""
+        p = self.params
+        n = self._n_rk4
+        h = self.control_period / n
+        stage_times = (0.5 * h) * np.arange(2 * n + 1)[:, None]
+        rudder = self._servo(state[RUDDER], command, stage_times)
+        G0 = state[WEIGHT] + self.ramp.drop(time)
+        weight = G0 - self.ramp.drop(time + stage_times)
+        thrust = np.broadcast_to(self.thrust.rate(time + stage_times), rudder.shape)
+        drag_factor = 0.5 * p.water_density * p.body_area * p.drag_coefficient
+
+        def f(x: np.ndarray, j: int) -> np.ndarray:
+            _, theta, alpha, omega, v = x
+            c = coefficients(p, v)
+            k, G = rudder[j], weight[j]
+            M_alpha = np.where(np.abs(alpha) <= p.alpha_limit, c.M_alpha_s, c.M_alpha_b)  # (12)
+            path = theta - alpha  # Θ, (7)
+            path_rate = (c.A_d * k + c.A_alpha * alpha + c.A_omega * omega - G) / (p.mass * v)
+            omega_dot = (c.M_d * k + M_alpha * alpha + c.M_omega * omega) / p.inertia  # (4)
+            v_dot = (thrust[j] - drag_factor * v * v) / p.mass - p.gravity * np.sin(path)
+            return np.stack((v * path, omega, omega - path_rate, omega_dot, v_dot))
+
+        x = np.vstack((state[:4], state[SPEED][None, :]))
+        peak = np.abs(x[ALPHA])
+        for i in range(n):
+            j = 2 * i
+            d1 = f(x, j)
+            d2 = f(x + (0.5 * h) * d1, j + 1)
+            d3 = f(x + (0.5 * h) * d2, j + 1)
+            d4 = f(x + h * d3, j + 2)
+            x = x + (h / 6.0) * (d1 + 2.0 * (d2 + d3) + d4)
+            np.maximum(peak, np.abs(x[ALPHA]), out=peak)
+        new = np.empty_like(state)
+        new[:4] = x[:4]
+        new[RUDDER], new[WEIGHT], new[SPEED] = rudder[-1], weight[-1], x[4]
         return new, peak

@@ -96,6 +96,18 @@ class VehicleParams:
     servo: str = "lag"
     """Head-rudder servo model: "lag" (first-order, time constant t_conv/3: 95 % of a full swing in
     t_conv, keeps the plant linear) or "rate_limit" (|k̇| ≤ 2 k_auth / t_conv, model.md §6)."""
+    speed_model: str = "constant"
+    """"constant" (paper assumption 5: v fixed, the linear exact step applies) or "varying"
+    (model.md §6: v̇ = (T(t) − D(v))/m − g sin Θ, coefficients (8)-(13) recomputed with v at
+    every RK4 stage; every step takes the RK4 path)."""
+    drag_coefficient: float = 0.00805
+    """C_D, - on A_b: whole-vehicle drag D = ½ ρ A_b C_D v² of eq. (1), the paper's 0.00805 read
+    as in model.md §3.9 (a disk cavitator of radius 9.88 mm at σ = 0.00581). Used only by
+    ``speed_model="varying"``."""
+    thrust: tuple[tuple[float, float], ...] | None = None
+    """Thrust T(t) as segments ``((duration s, thrust N), ...)``, the last one lasting; ``None``
+    (default) means a sustainer whose thrust equals the drag at ``speed``, so the cruise is an
+    equilibrium. Used only by ``speed_model="varying"``."""
 
     def __post_init__(self) -> None:
         positive = (
@@ -105,7 +117,7 @@ class VehicleParams:
         )
         for name in dataclasses.fields(self):
             value = getattr(self, name.name)
-            if name.name in ("weight_ramp", "servo"):
+            if name.name in ("weight_ramp", "servo", "speed_model", "thrust"):
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise TypeError(
@@ -119,18 +131,28 @@ class VehicleParams:
             raise ValueError(
                 f"VehicleParams.cavitation_number must be >= 0, got {self.cavitation_number!r}"
             )
+        if self.drag_coefficient < 0:
+            raise ValueError(
+                f"VehicleParams.drag_coefficient must be >= 0, got {self.drag_coefficient!r}")
         if self.fuel_flow < 0:
             raise ValueError(f"VehicleParams.fuel_flow must be >= 0, got {self.fuel_flow!r}")
         if self.servo not in ("lag", "rate_limit"):
             raise ValueError(
                 f"VehicleParams.servo must be 'lag' or 'rate_limit', got {self.servo!r}"
             )
+        if self.speed_model not in ("constant", "varying"):
+            raise ValueError(f"VehicleParams.speed_model must be 'constant' or 'varying', "
+                             f"got {self.speed_model!r}")
+        if self.thrust is None:
+            object.__setattr__(self, "thrust", ((math.inf, self.cruise_drag),))
+        object.__setattr__(self, "thrust", _validated_ramp(self.thrust, "thrust", "thrust N"))
         if self.weight_ramp is None:
             rate = water_ramjet_weight_rate(
                 self.fuel_flow, self.fuel_density, self.water_density, self.gravity
             )
             object.__setattr__(self, "weight_ramp", ((math.inf, rate),))
-        object.__setattr__(self, "weight_ramp", _validated_ramp(self.weight_ramp))
+        object.__setattr__(self, "weight_ramp", _validated_ramp(self.weight_ramp, "weight_ramp",
+                                                                "k_G N/s"))
         # Trim feasibility, eq. (14): |α_0| < α_S at the initial weight G_0 = m g.
         from .dynamics import trim  # local import: dynamics imports this module
 
@@ -146,6 +168,11 @@ class VehicleParams:
     def initial_weight(self) -> float:
         """G_0 = m g, N: the weight not carried by buoyancy at launch (minimal in the cavity)."""
         return self.mass * self.gravity
+
+    @property
+    def cruise_drag(self) -> float:
+        """D(v) = ½ ρ A_b C_D v² at ``speed``, N, eq. (1) as read in model.md §3.9."""
+        return 0.5 * self.water_density * self.body_area * self.drag_coefficient * self.speed ** 2
 
     @property
     def body_radius(self) -> float:
@@ -167,23 +194,23 @@ class VehicleParams:
         return dataclasses.replace(self, **changes)
 
 
-def _validated_ramp(ramp: object) -> tuple[tuple[float, float], ...]:
+def _validated_ramp(ramp: object, name: str, unit: str) -> tuple[tuple[float, float], ...]:
+    """Segments ((duration s, value), ...) of ``VehicleParams.<name>``, validated."""
     try:
         segments = tuple((float(d), float(r)) for d, r in ramp)  # type: ignore[union-attr]
     except (TypeError, ValueError):
         raise ValueError(
-            f"VehicleParams.weight_ramp must be a sequence of (duration s, k_G N/s) pairs, "
-            f"got {ramp!r}"
+            f"VehicleParams.{name} must be a sequence of (duration s, {unit}) pairs, got {ramp!r}"
         ) from None
     if not segments:
-        raise ValueError("VehicleParams.weight_ramp must hold at least one segment, got ()")
+        raise ValueError(f"VehicleParams.{name} must hold at least one segment, got ()")
     for duration, rate in segments:
         if not (duration > 0) or math.isnan(duration):
             raise ValueError(
-                f"VehicleParams.weight_ramp durations must be > 0 (inf allowed), got {duration!r}"
+                f"VehicleParams.{name} durations must be > 0 (inf allowed), got {duration!r}"
             )
         if not math.isfinite(rate):
-            raise ValueError(f"VehicleParams.weight_ramp rates must be finite, got {rate!r}")
+            raise ValueError(f"VehicleParams.{name} values must be finite, got {rate!r}")
     return segments
 
 

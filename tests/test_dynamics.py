@@ -204,3 +204,31 @@ def test_scalar_fast_path_equals_batched_step(params: VehicleParams, control_per
         np.testing.assert_allclose(one, state[:, 0], rtol=1e-13, atol=1e-15)
         assert peak_one == pytest.approx(peak[0], rel=1e-13, abs=1e-16)
     assert saw_rk4
+
+
+def test_varying_speed_conserves_the_trim_when_thrust_equals_drag() -> None:
+    """model.md §6 speed mode: at trim, with the sustainer's thrust equal to the drag (the
+    default) and no weight change, nothing moves: v̇ = (T − D)/m − g sin 0 = 0."""
+    p = VehicleParams(speed_model="varying", weight_ramp=((math.inf, 0.0),))
+    assert p.thrust == ((math.inf, pytest.approx(5185.0, rel=1e-3)),)  # ½ρ A_b C_D v²
+    plant = Plant(p, 0.02)
+    alpha_0, k_0 = dynamics.trim(p)
+    state = _trim_start(plant)
+    start = state.copy()
+    for i in range(50):
+        state, _ = plant.step(state, np.array([k_0]), np.array([i * 0.02]))
+    np.testing.assert_allclose(state, start, rtol=1e-12, atol=1e-12)
+
+
+def test_varying_speed_follows_thrust_and_drag() -> None:
+    """The booster's 25 kN against the cruise drag of 5.19 kN accelerates at about 198 m/s², and
+    the coefficients follow: the constant-speed model with the same inputs stays at 200 m/s."""
+    p = VehicleParams(speed_model="varying", thrust=((0.5, 25e3), (math.inf, 5185.0)))
+    plant = Plant(p, 0.02)
+    _, k_0 = dynamics.trim(p)
+    state = _trim_start(plant)
+    state, _ = plant.step(state, np.array([k_0]), np.zeros(1))
+    assert state[dynamics.SPEED, 0] - 200.0 == pytest.approx(
+        0.02 * (25e3 - p.cruise_drag) / p.mass, rel=0.01)
+    with pytest.raises(ValueError, match="speed_model must be 'constant' or 'varying'"):
+        VehicleParams(speed_model="fast")

@@ -62,7 +62,7 @@ def test_infeasible_trim_is_refused() -> None:
 @pytest.mark.parametrize("ramp, message", [
     ((), "at least one segment"),
     (((0.0, 1.0),), "durations must be > 0"),
-    (((1.0, math.nan),), "rates must be finite"),
+    (((1.0, math.nan),), "values must be finite"),
     ("fast", "sequence of"),
 ])
 def test_bad_weight_ramp_is_refused(ramp: object, message: str) -> None:
