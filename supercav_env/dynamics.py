@@ -317,9 +317,9 @@ class Plant:
         new = np.empty_like(state)
         new[:6] = out[:, :6].T
         new[SPEED] = state[SPEED]
-        samples = out[:, 6:]
-        peak = np.maximum(np.maximum(samples.max(axis=1), -samples.min(axis=1)),
-                          np.abs(state[ALPHA]))
+        samples = out[:, 6:].T.copy()  # (n_sub, N): reductions run fastest along axis 0
+        np.abs(samples, out=samples)
+        peak = np.maximum(samples.max(axis=0), np.abs(state[ALPHA]))
         if method == "exact":
             return new, peak
         rk = np.zeros(command.shape, dtype=bool)

@@ -49,6 +49,8 @@ class Task:
         offset = np.array([0.0, 0.0, 0.0, 0.0, 0.0, float(k_0), 0.0])
         object.__setattr__(self, "obs_scale", scale)
         object.__setattr__(self, "_scale_list", scale.tolist())
+        object.__setattr__(self, "_scale_col", scale[:, None])
+        object.__setattr__(self, "_offset_col", offset[:, None])
         object.__setattr__(self, "_alpha_limit", p.alpha_limit)
         object.__setattr__(self, "_body_radius", p.body_radius)
         object.__setattr__(self, "obs_offset", offset)
@@ -68,10 +70,10 @@ class Task:
     # --- observation ---------------------------------------------------------------------------
     def observe(self, state: np.ndarray, integral: np.ndarray) -> np.ndarray:
         """(N, 7) float64 scaled observation of a (N_STATE, N) state and (N,) error integral,
-        clipped to ±OBSERVATION_BOUND."""
+        clipped to ±OBSERVATION_BOUND (a transposed view of a (7, N) array)."""
         depth = -state[Y]
         v = state[dynamics.SPEED]
-        physical = np.stack((
+        physical = np.stack((  # (7, N): elementwise work runs fastest along the batch axis
             depth - self.target_depth,
             -v * (state[THETA] - state[ALPHA]),  # ḣ = −ẏ = −v Θ, eqs. (6)-(7)
             state[THETA],
@@ -79,9 +81,11 @@ class Task:
             state[OMEGA],
             state[RUDDER],
             integral,
-        ), axis=1)
-        scaled = (physical - self.obs_offset) / self.obs_scale
-        return np.clip(scaled, -OBSERVATION_BOUND, OBSERVATION_BOUND, out=scaled)
+        ))
+        physical -= self._offset_col
+        physical /= self._scale_col
+        np.clip(physical, -OBSERVATION_BOUND, OBSERVATION_BOUND, out=physical)
+        return physical.T
 
     def decode(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         """Physical quantities (SI) by name from scaled observations of shape (..., 7)."""

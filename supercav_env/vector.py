@@ -126,7 +126,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         if not np.isfinite(state).all():
             raise FloatingPointError("the physics produced a non-finite state")
         integral = self._integral if rows is None else self._integral[rows]
-        obs = self.task.observe(state, integral).astype(np.float32)
+        obs = np.ascontiguousarray(self.task.observe(state, integral), dtype=np.float32)
         if self.observation_noise:  # as the single env: noise on the float32 observation
             rngs = self._rngs if rows is None else [self._rngs[i] for i in rows]
             noise = np.stack([g.standard_normal(obs.shape[1]) for g in rngs])
