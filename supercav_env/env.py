@@ -159,10 +159,21 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     | `start`                    | StartDistribution | defaults     | start perturbation ranges       |
     | `reward_weights`           | RewardWeights | defaults         | reward weights                  |
     | `domain_randomization`     | bool or dict  | False            | per-episode vehicle draws       |
-    | `render_mode`              | None          | None             | rendering is not available yet  |
+    | `render_mode`              | str or None   | None             | "rgb_array" or "human" (below)  |
 
     Info (a fresh dict every step, SI units): depth, depth_error, alpha, alpha_peak, theta,
     omega, rudder, rudder_command, weight, speed, time, termination, reward_terms.
+
+    ## Rendering
+
+    `render_mode="rgb_array"`: `render()` returns a (400, 600, 3) uint8 frame (pure numpy, no
+    display needed): the vehicle at its pitch in its cavity, the head-rudder deflection, the
+    water surface and target depth, the depth trace of the episode so far, and α against ±α_S
+    (red above 0.8 α_S); see `supercav_env.render`. `render_mode="human"` shows the frames in a
+    pygame window at `metadata["render_fps"]` (= 1 / control period) from `reset` and `step`; it
+    needs pygame and a display (a clear error at construction otherwise). With
+    `render_mode=None`, `render()` warns and returns None, as Gymnasium's own environments do.
+    Rendering reads the state only: an episode is bitwise the same with or without it.
 
     ## Vectorized environment
 
@@ -174,7 +185,8 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     * v0: initial version.
     """
 
-    metadata = {"render_modes": [], "render_fps": int(round(1.0 / CONTROL_PERIOD))}
+    metadata = {"render_modes": ["human", "rgb_array"],
+                "render_fps": int(round(1.0 / CONTROL_PERIOD))}
 
     def __init__(
         self,
@@ -238,6 +250,10 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         self.plant = Plant(params, period)
         self.task = Task(params, period, target_depth, steps_for(episode_time, period),
                          reward_weights, self.terminate_on_alpha_limit)
+        self._renderer = None  # supercav_env.render.SupercavRenderer when rendering
+        if render_mode is not None:
+            from .render import SupercavRenderer  # numpy only; imported only when rendering
+            self._renderer = SupercavRenderer.from_env(self)
 
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = spaces.Box(
@@ -324,7 +340,12 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         obs = self._observation()
         for _ in range(self._delayed.maxlen - 1):  # a delayed start sees its first state
             self._delayed.append(obs)
-        return obs, self._info(s["rudder"], abs(s["alpha"]), None, zero_terms)
+        info = self._info(s["rudder"], abs(s["alpha"]), None, zero_terms)
+        if self._renderer is not None:
+            self._renderer.reset(info)
+            if self.render_mode == "human":
+                self.render()
+        return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._x is None:
@@ -346,7 +367,28 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
                   + reward_terms["termination"])
         termination = TERMINATION_CAUSES[cause] if terminated else None
         info = self._info(command, peak, termination, reward_terms)
+        if self._renderer is not None:
+            self._renderer.record(info)
+            if self.render_mode == "human":
+                self.render()
         return self._observation(), reward, terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        """The current frame, (400, 600, 3) uint8, for render_mode "rgb_array"; for "human",
+        show it in the window and return None; for None, warn and return None."""
+        if self._renderer is None:
+            gym.logger.warn(
+                "You are calling render method without specifying any render mode. You can "
+                "specify the render_mode at initialization, e.g. "
+                'gym.make("SupercavDepth-v0", render_mode="rgb_array")')
+            return None
+        return self._renderer.render()
+
+    def close(self) -> None:
+        """Close the human window, if any."""
+        if self._renderer is not None:
+            self._renderer.close()
+        super().close()
 
 
 def _action_value(action: Any) -> float:

@@ -42,9 +42,11 @@ def test_make_by_id_and_by_module_path_and_registration_is_idempotent() -> None:
 def test_checkers_pass_without_warnings() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        gym_check_env(gym.make("SupercavDepth-v0").unwrapped)
+        # the render modes are checked in tests/test_render.py ("human" needs pygame and a display)
+        gym_check_env(gym.make("SupercavDepth-v0").unwrapped, skip_render_check=True)
         sb3_check_env(SupercavDepthEnv(), warn=True)
-        gym_check_env(gym.make("SupercavDepth-v0", scenario="paper").unwrapped)
+        gym_check_env(gym.make("SupercavDepth-v0", scenario="paper").unwrapped,
+                      skip_render_check=True)
 
 
 def test_spaces_and_info_keys() -> None:
@@ -160,7 +162,7 @@ def test_out_of_range_actions_are_clipped_and_scalars_accepted() -> None:
     ({"observation_noise": -0.1}, ValueError, "observation_noise must be finite and >= 0"),
     ({"terminate_on_alpha_limit": "yes"}, TypeError, "terminate_on_alpha_limit must be a bool"),
     ({"params": {"mass": 1.0}}, TypeError, "params must be a VehicleParams"),
-    ({"render_mode": "human"}, ValueError, "render_mode must be one of"),
+    ({"render_mode": "ansi"}, ValueError, "render_mode must be one of"),
 ])
 def test_bad_kwargs_raise_naming_the_argument(kwargs, error, message: str) -> None:
     with pytest.raises(error, match=message):
