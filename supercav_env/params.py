@@ -264,6 +264,11 @@ class RewardWeights:
 
 
 
+DISK_DRAG_COEFFICIENT = 0.82
+"""C_x0, -: drag coefficient of a disk cavitator at σ = 0; C_x = C_x0 (1 + σ) (model.md §4, §3.9).
+Sizes the cavity (rendering)."""
+
+
 HYDRODYNAMIC_FIELDS = (
     "lift_rudder", "lift_alpha", "lift_omega", "moment_rudder", "moment_alpha_stable",
     "moment_alpha_beyond", "moment_omega",

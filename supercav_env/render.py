@@ -58,7 +58,7 @@ from typing import Any
 
 import numpy as np
 
-from .params import VehicleParams
+from .params import DISK_DRAG_COEFFICIENT, VehicleParams
 from .task import steps_for
 
 # --- drawing constants (documented; none of them is physics) ------------------------------------
@@ -80,8 +80,6 @@ DEPTH_VIEW_ABOVE = 0.5
 """m: the depth trace shows from this much above the surface ..."""
 DEPTH_VIEW_BELOW_TARGET = 2.5
 """m: ... to this much below the target depth."""
-DISK_DRAG_COEFFICIENT = 0.82
-"""C_x0, -: drag coefficient of a disk cavitator at σ = 0; C_x = C_x0 (1 + σ) (model.md §4)."""
 CAVITY_SAMPLES = 40
 """-: points along each side of the cavity outline."""
 
