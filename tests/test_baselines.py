@@ -192,14 +192,10 @@ def test_golden_detects_a_change():
 # --- the stable-baselines3 contract ---------------------------------------------------------------
 @pytest.mark.parametrize("cls", [SignSwitchingPID, PID, PI, TrimHold], ids=lambda c: c.__name__)
 def test_evaluate_policy(cls):
+    from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.evaluation import evaluate_policy
-    from stable_baselines3.common.monitor import Monitor
-    from stable_baselines3.common.vec_env import DummyVecEnv
 
-    # DummyVecEnv directly: SB3's make_vec_env asks for render_mode="rgb_array", which the
-    # environment does not offer yet
-    venv = DummyVecEnv([lambda: Monitor(make_env())] * 2)
-    venv.seed(0)
+    venv = make_vec_env("SupercavDepth-v0", n_envs=2, seed=0)
     ctrl = cls.from_env(venv.envs[0])
     returns, lengths = evaluate_policy(ctrl, venv, n_eval_episodes=4, return_episode_rewards=True)
     venv.close()
