@@ -17,12 +17,13 @@ The state of a batch of N vehicles is an array of shape (N_STATE, N) whose rows 
 head-rudder deflection k (rad), weight G (N) and speed v (m/s).
 
 A step holds the rudder command over one control period (zero-order hold). While the whole
-step stays in the linear regime (|α| ≤ α_S throughout, first-order servo, one weight-ramp
-segment) it is advanced exactly: matrix exponential of the system augmented with the command
-and the ramp rate as constant inputs, computed once per configuration. Otherwise (α beyond α_S
-at any 1 ms sample of the step, a rate-limited servo, a ramp segment ending inside the step)
-the step is integrated by classical RK4 with sub-steps of at most 1 ms, with the servo and the
-weight taken from their exact solutions.
+step stays in the linear regime (|α| ≤ α_S at every 1 ms sample, first-order servo, constant
+speed, one weight-ramp segment) it is advanced exactly: matrix exponential of the system
+augmented with the command and the ramp rate as constant inputs, computed once per
+configuration. Where α leaves ±α_S the plant is still linear in each regime of eq. (12), so the
+step is taken in 1 ms sub-steps, each exact in the regime that holds at its start ("switched").
+A rate-limited servo, a ramp segment ending inside the step or a varying speed take classical
+RK4 with sub-steps of at most 1 ms, the servo and the weight from their exact solutions.
 """
 
 from __future__ import annotations
@@ -414,16 +415,7 @@ class Plant:
             d[OMEGA] += jump * np.where(np.abs(alpha) > limit, alpha, 0.0)  # (12) beyond α_S
             return d
 
-        x = state[:4].copy()
-        peak = np.abs(x[ALPHA])
-        for i in range(n):
-            j = 2 * i
-            d1 = f(x, j)
-            d2 = f(x + (0.5 * h) * d1, j + 1)
-            d3 = f(x + (0.5 * h) * d2, j + 1)
-            d4 = f(x + h * d3, j + 2)
-            x += (h / 6.0) * (d1 + 2.0 * (d2 + d3) + d4)
-            np.maximum(peak, np.abs(x[ALPHA]), out=peak)
+        x, peak = _rk4_substeps(f, state[:4].copy(), n, h)
         new = np.empty_like(state)
         new[:4] = x
         new[RUDDER], new[WEIGHT] = rudder[-1], weight[-1]
@@ -456,17 +448,23 @@ class Plant:
             v_dot = (thrust[j] - drag_factor * v * v) / p.mass - p.gravity * np.sin(path)
             return np.stack((v * path, omega, omega - path_rate, omega_dot, v_dot))
 
-        x = np.vstack((state[:4], state[SPEED][None, :]))
-        peak = np.abs(x[ALPHA])
-        for i in range(n):
-            j = 2 * i
-            d1 = f(x, j)
-            d2 = f(x + (0.5 * h) * d1, j + 1)
-            d3 = f(x + (0.5 * h) * d2, j + 1)
-            d4 = f(x + h * d3, j + 2)
-            x = x + (h / 6.0) * (d1 + 2.0 * (d2 + d3) + d4)
-            np.maximum(peak, np.abs(x[ALPHA]), out=peak)
+        x, peak = _rk4_substeps(f, np.vstack((state[:4], state[SPEED][None, :])), n, h)
         new = np.empty_like(state)
         new[:4] = x[:4]
         new[RUDDER], new[WEIGHT], new[SPEED] = rudder[-1], weight[-1], x[4]
         return new, peak
+
+
+def _rk4_substeps(f, x: np.ndarray, n: int, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """n classical RK4 sub-steps of length h of ẋ = f(x, j), where j indexes the stage times
+    0, h/2, h, 3h/2, ... (inputs precomputed there). Returns x and the largest |α| seen."""
+    peak = np.abs(x[ALPHA])
+    for i in range(n):
+        j = 2 * i
+        d1 = f(x, j)
+        d2 = f(x + (0.5 * h) * d1, j + 1)
+        d3 = f(x + (0.5 * h) * d2, j + 1)
+        d4 = f(x + h * d3, j + 2)
+        x = x + (h / 6.0) * (d1 + 2.0 * (d2 + d3) + d4)
+        np.maximum(peak, np.abs(x[ALPHA]), out=peak)
+    return x, peak
