@@ -364,15 +364,27 @@ class Plant:
     # --- the nonlinear path --------------------------------------------------------------------
     def _switched(self, state: np.ndarray, command: np.ndarray, rate: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray]:
-        """One period in 1 ms sub-steps, each advanced exactly in the regime of eq. (12) that
-        holds at its start (|α| ≤ α_S: M^α_s; beyond: M^α_b). Eqs. (3)-(7) are linear in each
-        regime, so the only approximation is the switching instant, located to one sub-step."""
+        """One period in 1 ms sub-steps, each exact in a regime of eq. (12) (|α| ≤ α_S: M^α_s;
+        beyond: M^α_b); eqs. (3)-(7) are linear in each. A sub-step in which |α| crosses α_S
+        blends the two regimes' maps by the fraction of the sub-step spent in each (the crossing
+        located by linear interpolation of |α|), which is exact to first order in the sub-step:
+        the switching error is O(h²) per crossing."""
         z = np.vstack((state[:6], command[None, :], rate[None, :])).T.copy()  # (M, 8)
         limit = self.params.alpha_limit
         peak = np.abs(z[:, ALPHA])
         for _ in range(self._n_sub):
-            beyond = np.abs(z[:, ALPHA]) > limit
-            z = np.where(beyond[:, None], z @ self._E_b, z @ self._E_s)
+            a0 = np.abs(z[:, ALPHA])
+            beyond = a0 > limit
+            z_s, z_b = z @ self._E_s, z @ self._E_b
+            z_next = np.where(beyond[:, None], z_b, z_s)
+            a1 = np.abs(z_next[:, ALPHA])
+            crossing = beyond != (a1 > limit)
+            if crossing.any():
+                i = np.flatnonzero(crossing)
+                stay = np.clip((limit - a0[i]) / (a1[i] - a0[i]), 0.0, 1.0)[:, None]
+                other = np.where(beyond[i, None], z_s[i], z_b[i])
+                z_next[i] = stay * z_next[i] + (1.0 - stay) * other
+            z = z_next
             np.maximum(peak, np.abs(z[:, ALPHA]), out=peak)
         new = np.empty_like(state)
         new[:6] = z[:, :6].T

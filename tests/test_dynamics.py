@@ -232,3 +232,58 @@ def test_varying_speed_follows_thrust_and_drag() -> None:
         0.02 * (25e3 - p.cruise_drag) / p.mass, rel=0.01)
     with pytest.raises(ValueError, match="speed_model must be 'constant' or 'varying'"):
         VehicleParams(speed_model="fast")
+
+
+def _reference_with_switching(params: VehicleParams, x0: np.ndarray, k_c: float, t0: float,
+                              t1: float) -> np.ndarray:
+    """solve_ivp (DOP853, tight) of eqs. (3)-(7) + servo with the moment of (12) switched at
+    the exact crossings of |α| = α_S, located as events."""
+    c = dynamics.coefficients(params)
+    m, J, v, tau = params.mass, params.inertia, params.speed, params.servo_time_constant
+    k_G = params.weight_ramp[0][1]
+
+    def rhs(t, x, beyond):
+        y, theta, alpha, omega, k = x
+        G = params.initial_weight - k_G * t
+        M_alpha = c.M_alpha_b if beyond else c.M_alpha_s
+        path_rate = (c.A_d * k + c.A_alpha * alpha + c.A_omega * omega - G) / (m * v)
+        return [v * (theta - alpha), omega, omega - path_rate,
+                (c.M_d * k + M_alpha * alpha + c.M_omega * omega) / J, (k_c - k) / tau]
+
+    t, x = t0, np.array(x0, dtype=float)
+    beyond = abs(x[2]) > params.alpha_limit
+    while t < t1 - 1e-15:
+        def crossing(tt, xx, *args):
+            return abs(xx[2]) - params.alpha_limit
+        crossing.terminal, crossing.direction = True, (-1 if beyond else 1)
+        sol = solve_ivp(rhs, (t, t1), x, args=(beyond,), method="DOP853", rtol=1e-12,
+                        atol=1e-14, events=crossing)
+        t, x = sol.t[-1], sol.y[:, -1]
+        if sol.status == 1:
+            beyond = not beyond
+    return x
+
+
+@pytest.mark.parametrize("control_period, steps", [(0.02, 5), (0.24, 1)])
+def test_switched_path_across_the_alpha_limit_against_located_switching(
+        params: VehicleParams, control_period: float, steps: int) -> None:
+    """Full rudder from trim crosses α_S at about 60 ms: the switched path (1 ms sub-steps,
+    regimes blended in the crossing sub-step) follows a reference with the switching instant
+    located exactly, within 1e-4 relative in α (1e-3 in y) as α diverges (to 38° at 240 ms);
+    RK4 (1 ms, the
+    switch seen only at its stage points) only within 1e-2."""
+    plant = Plant(params, control_period)
+    _, k_0 = dynamics.trim(params)
+    command = k_0 + params.rudder_authority
+    start = _trim_start(plant)
+    switched, rk4, ref = start, start, start[:5, 0]
+    for i in range(steps):
+        t = i * control_period
+        switched, peak = plant.step(switched, np.array([command]), np.array([t]))
+        rk4, _ = plant.step(rk4, np.array([command]), np.array([t]), method="rk4")
+        ref = _reference_with_switching(params, ref, command, t, t + control_period)
+    assert peak[0] > params.alpha_limit and abs(ref[2]) > params.alpha_limit
+    assert switched[ALPHA, 0] == pytest.approx(ref[2], rel=1e-4)
+    assert switched[Y, 0] == pytest.approx(ref[0], rel=1e-3)
+    assert rk4[ALPHA, 0] == pytest.approx(ref[2], rel=1e-2)
+    assert abs(rk4[ALPHA, 0] - ref[2]) > 5 * abs(switched[ALPHA, 0] - ref[2])
