@@ -270,8 +270,7 @@ def test_switched_path_across_the_alpha_limit_against_located_switching(
     """Full rudder from trim crosses α_S at about 60 ms: the switched path (1 ms sub-steps,
     regimes blended in the crossing sub-step) follows a reference with the switching instant
     located exactly, within 1e-4 relative in α (1e-3 in y) as α diverges (to 38° at 240 ms);
-    RK4 (1 ms, the
-    switch seen only at its stage points) only within 1e-2."""
+    RK4 (1 ms, the switch seen only at its stage points) only within 1e-2."""
     plant = Plant(params, control_period)
     _, k_0 = dynamics.trim(params)
     command = k_0 + params.rudder_authority
