@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import math
+from collections import deque
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .dynamics import Y, Plant
-from collections import deque
-
 from . import dynamics
+from .dynamics import Y, Plant
 from .params import (
     CONTROL_PERIOD, EPISODE_TIME, OBSERVATION_BOUND, PAPER_CONTROL_PERIOD, TARGET_DEPTH,
     RandomizationRanges, RewardWeights, StartDistribution, VehicleParams, rocket_weight_rate,
@@ -45,6 +45,29 @@ def scenario_params(scenario: str, params: VehicleParams) -> tuple[VehicleParams
         ramp = ((PAPER_BOOSTER_TIME, booster), (math.inf, sustainer))
         return params.replace(weight_ramp=ramp), PAPER_CONTROL_PERIOD
     raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+
+
+def _target_schedule(value: Any) -> tuple[tuple[float, float], ...] | None:
+    """None for a number; the validated ((time s, depth m), ...) pairs for a schedule."""
+    if isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool):
+        return None
+    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+        raise TypeError(f"target_depth must be a number (m) or a sequence of (time s, depth m) "
+                        f"pairs, got {value!r}")
+    try:
+        pairs = tuple((float(t), float(h)) for t, h in value)
+    except (TypeError, ValueError):
+        raise TypeError(f"target_depth schedule must hold (time s, depth m) pairs, got {value!r}"
+                        ) from None
+    if not pairs or pairs[0][0] != 0.0:
+        raise ValueError(f"target_depth schedule must start at time 0 s, got {value!r}")
+    times = [t for t, _ in pairs]
+    if any(b <= a for a, b in zip(times, times[1:])) or not all(map(math.isfinite, times)):
+        raise ValueError(f"target_depth schedule times must be finite and increasing, got {times}")
+    for _, depth in pairs:
+        if not (math.isfinite(depth) and depth > 0):
+            raise ValueError(f"target_depth schedule depths must be finite and > 0 m, got {depth!r}")
+    return pairs
 
 
 def _positive(name: str, value: Any) -> float:
@@ -153,7 +176,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     | `scenario`                 | str           | `"cruise"`       | "cruise" or "paper" (Section 4) |
     | `control_period`           | float, s      | 0.02 (paper 0.24)| zero-order-hold period          |
     | `episode_time`             | float, s      | 4.0              | truncation time                 |
-    | `target_depth`             | float, m      | 2.0              | depth to hold                   |
+    | `target_depth`             | float, m, or schedule | 2.0      | depth to hold, or ((t s, h m), ...) |
     | `terminate_on_alpha_limit` | bool          | True             | end at |α| > α_S                |
     | `observation_noise`        | float         | 0.0              | std of noise on scaled obs      |
     | `start`                    | StartDistribution | defaults     | start perturbation ranges       |
@@ -194,7 +217,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         scenario: str = "cruise",
         control_period: float | None = None,
         episode_time: float = EPISODE_TIME,
-        target_depth: float = TARGET_DEPTH,
+        target_depth: float | Sequence[tuple[float, float]] = TARGET_DEPTH,
         terminate_on_alpha_limit: bool = True,
         observation_noise: float = 0.0,
         start: StartDistribution | None = None,
@@ -212,7 +235,8 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         period = default_period if control_period is None else _positive(
             "control_period", control_period)
         episode_time = _positive("episode_time", episode_time)
-        target_depth = _positive("target_depth", target_depth)
+        schedule = _target_schedule(target_depth)
+        target_depth = schedule[0][1] if schedule else _positive("target_depth", target_depth)
         if not isinstance(terminate_on_alpha_limit, (bool, np.bool_)):
             raise TypeError(
                 f"terminate_on_alpha_limit must be a bool, got {terminate_on_alpha_limit!r}")
@@ -241,7 +265,9 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         self.scenario = scenario
         self.control_period = period
         self.episode_time = episode_time
-        self.target_depth = target_depth
+        self.target_depth = target_depth  # at t = 0 (the start); see target_schedule
+        self.target_schedule = schedule
+        self._target = target_depth  # the target now, m
         self.terminate_on_alpha_limit = bool(terminate_on_alpha_limit)
         self.observation_noise = float(observation_noise)
         self.start = start
@@ -249,7 +275,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         self.metadata = {**self.metadata, "render_fps": 1.0 / period}
         self.plant = Plant(params, period)
         self.task = Task(params, period, target_depth, steps_for(episode_time, period),
-                         reward_weights, self.terminate_on_alpha_limit)
+                         reward_weights, self.terminate_on_alpha_limit, schedule)
         self._renderer = None  # supercav_env.render.SupercavRenderer when rendering
         if render_mode is not None:
             from .render import SupercavRenderer  # numpy only; imported only when rendering
@@ -288,7 +314,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     def _observation(self) -> np.ndarray:
         if not all(map(math.isfinite, self._x)):  # never silently clip a NaN or inf away
             raise FloatingPointError(f"the physics produced a non-finite state {self._x}")
-        obs = self.task.observe_one(self._x, self._integral)
+        obs = self.task.observe_one(self._x, self._integral, self._target)
         if self._noise:
             obs = obs + self._noise * self.np_random.standard_normal(obs.shape)
             obs = np.clip(obs, -OBSERVATION_BOUND, OBSERVATION_BOUND).astype(np.float32)
@@ -302,7 +328,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         y, theta, alpha, omega, rudder, weight, speed = self._x
         return {
             "depth": -y,
-            "depth_error": -y - self.target_depth,
+            "depth_error": -y - self._target,
             "alpha": alpha,
             "alpha_peak": alpha_peak,
             "theta": theta,
@@ -334,6 +360,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         self._x = self.plant.initial_state(
             -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])[:, 0].tolist()
         self._integral = 0.0
+        self._target = self.target_depth
         self._prev_action = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
         self._steps = 0
         zero_terms = {"depth": 0.0, "alpha": 0.0, "rudder_rate": 0.0, "termination": 0.0}
@@ -356,12 +383,13 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         self._x, peak = self.plant.step_one(self._x, command, self._steps * self.control_period)
         self._steps += 1
         depth = -self._x[Y]
-        self._integral = task.integrate_error_one(self._integral, depth)
-        cause = task.termination_one(depth, peak)
+        self._target = target = task.target_at_one(self.time)
+        self._integral = task.integrate_error_one(self._integral, depth, target)
+        cause = task.termination_one(depth, peak, target)
         terminated = cause >= 0
         truncated = (not terminated) and self._steps >= task.n_steps
         reward_terms = task.reward_terms_one(depth, peak, a, self._prev_action, terminated,
-                                             task.n_steps - self._steps)
+                                             task.n_steps - self._steps, target)
         self._prev_action = a
         reward = (reward_terms["depth"] + reward_terms["alpha"] + reward_terms["rudder_rate"]
                   + reward_terms["termination"])

@@ -38,6 +38,9 @@ class Task:
     n_steps: int
     reward_weights: RewardWeights
     terminate_on_alpha_limit: bool = True
+    target_schedule: tuple[tuple[float, float], ...] | None = None
+    """((time s, depth m), ...): the target steps to each depth at its time (the first at 0 s,
+    equal to ``target_depth``); None: ``target_depth`` throughout."""
 
     def __post_init__(self) -> None:
         alpha_0, k_0 = dynamics.trim(self.params)
@@ -62,19 +65,40 @@ class Task:
         worst = (w.depth_cap + w.alpha_weight + 4.0 * w.rudder_rate_weight) * dt_ratio
         object.__setattr__(self, "worst_step_cost", worst)
 
+    # --- target -------------------------------------------------------------------------------
+    def target_at(self, time: np.ndarray) -> np.ndarray | float:
+        """Target depth (m) at times ``time`` (s): the last schedule entry at or before each."""
+        if self.target_schedule is None:
+            return self.target_depth
+        times = np.array([t for t, _ in self.target_schedule])
+        depths = np.array([d for _, d in self.target_schedule])
+        return depths[np.searchsorted(times, time, side="right") - 1]
+
+    def target_at_one(self, time: float) -> float:
+        """``target_at`` for one time, as a float."""
+        if self.target_schedule is None:
+            return self.target_depth
+        target = self.target_depth
+        for t, depth in self.target_schedule:
+            if t <= time:
+                target = depth
+        return target
+
     # --- action --------------------------------------------------------------------------------
     def command(self, action: np.ndarray) -> np.ndarray:
         """Rudder command k_c = k_0 + a k_auth, rad, for actions a already clipped to [−1, 1]."""
         return self.k_0 + action * self.params.rudder_authority
 
     # --- observation ---------------------------------------------------------------------------
-    def observe(self, state: np.ndarray, integral: np.ndarray) -> np.ndarray:
+    def observe(self, state: np.ndarray, integral: np.ndarray,
+                target: np.ndarray | float | None = None) -> np.ndarray:
         """(N, 7) float64 scaled observation of a (N_STATE, N) state and (N,) error integral,
         clipped to ±OBSERVATION_BOUND (a transposed view of a (7, N) array)."""
+        target = self.target_depth if target is None else target
         depth = -state[Y]
         v = state[dynamics.SPEED]
         physical = np.stack((  # (7, N): elementwise work runs fastest along the batch axis
-            depth - self.target_depth,
+            depth - target,
             -v * (state[THETA] - state[ALPHA]),  # ḣ = −ẏ = −v Θ, eqs. (6)-(7)
             state[THETA],
             state[ALPHA],
@@ -108,19 +132,21 @@ class Task:
         return [(n, d, u, float(s), float(o)) for n, (d, u), s, o in
                 zip(OBSERVATION_NAMES, meaning, self.obs_scale, self.obs_offset)]
 
-    def integrate_error(self, integral: np.ndarray, state: np.ndarray) -> np.ndarray:
+    def integrate_error(self, integral: np.ndarray, state: np.ndarray,
+                        target: np.ndarray | float | None = None) -> np.ndarray:
         """Running integral of depth error (rectangle rule at the step's end), clipped."""
-        error = -state[Y] - self.target_depth
+        error = -state[Y] - (self.target_depth if target is None else target)
         return np.clip(integral + error * self.control_period, -INTEGRAL_LIMIT, INTEGRAL_LIMIT)
 
     # --- reward --------------------------------------------------------------------------------
     def reward_terms(
         self, state: np.ndarray, alpha_peak: np.ndarray, action: np.ndarray,
         prev_action: np.ndarray, terminated: np.ndarray, steps_left: np.ndarray,
+        target: np.ndarray | float | None = None,
     ) -> dict[str, np.ndarray]:
         """Named reward terms (each (N,)); the reward is their sum. See the env docstring."""
         w = self.reward_weights
-        error = (-state[Y] - self.target_depth) / w.depth_scale
+        error = (-state[Y] - (self.target_depth if target is None else target)) / w.depth_scale
         excess = (alpha_peak / self.params.alpha_limit - w.alpha_margin) / (1.0 - w.alpha_margin)
         return {
             "depth": -np.minimum(error * error, w.depth_cap) * self.dt_ratio,
@@ -130,22 +156,22 @@ class Task:
         }
 
     # --- the same for one vehicle, on Python floats (the single environment's fast path) ----------
-    def observe_one(self, state: list[float], integral: float) -> np.ndarray:
+    def observe_one(self, state: list[float], integral: float, target: float) -> np.ndarray:
         """``observe`` for one state (N_STATE floats): a (7,) float32 observation."""
         y, theta, alpha, omega, rudder, _, v = state
         sc, bound = self._scale_list, OBSERVATION_BOUND
-        raw = ((-y - self.target_depth) / sc[0], -v * (theta - alpha) / sc[1], theta / sc[2],
+        raw = ((-y - target) / sc[0], -v * (theta - alpha) / sc[1], theta / sc[2],
                alpha / sc[3], omega / sc[4], (rudder - self.k_0) / sc[5], integral / sc[6])
         if max(raw) > bound or min(raw) < -bound:
             raw = [min(max(x, -bound), bound) for x in raw]
         return np.array(raw, dtype=np.float32)
 
     def reward_terms_one(self, depth: float, alpha_peak: float, action: float,
-                         prev_action: float, terminated: bool, steps_left: int
+                         prev_action: float, terminated: bool, steps_left: int, target: float
                          ) -> dict[str, float]:
         """``reward_terms`` for one vehicle, as Python floats."""
         w = self.reward_weights
-        error = (depth - self.target_depth) / w.depth_scale
+        error = (depth - target) / w.depth_scale
         excess = (alpha_peak / self._alpha_limit - w.alpha_margin) / (1.0 - w.alpha_margin)
         excess = min(max(excess, 0.0), 1.0)
         return {
@@ -155,23 +181,24 @@ class Task:
             "termination": -(steps_left + 1) * self.worst_step_cost if terminated else 0.0,
         }
 
-    def termination_one(self, depth: float, alpha_peak: float) -> int:
+    def termination_one(self, depth: float, alpha_peak: float, target: float) -> int:
         """``termination`` for one vehicle: index into TERMINATION_CAUSES, or −1."""
         if self.terminate_on_alpha_limit and alpha_peak > self._alpha_limit:
             return 0
         if depth < self._body_radius:
             return 1
-        if abs(depth - self.target_depth) > DEPTH_BAND:
+        if abs(depth - target) > DEPTH_BAND:
             return 2
         return -1
 
-    def integrate_error_one(self, integral: float, depth: float) -> float:
+    def integrate_error_one(self, integral: float, depth: float, target: float) -> float:
         """``integrate_error`` for one vehicle."""
-        value = integral + (depth - self.target_depth) * self.control_period
+        value = integral + (depth - target) * self.control_period
         return min(max(value, -INTEGRAL_LIMIT), INTEGRAL_LIMIT)
 
     # --- episode end ---------------------------------------------------------------------------
-    def termination(self, state: np.ndarray, alpha_peak: np.ndarray) -> np.ndarray:
+    def termination(self, state: np.ndarray, alpha_peak: np.ndarray,
+                    target: np.ndarray | float | None = None) -> np.ndarray:
         """(N,) index into TERMINATION_CAUSES of the first cause that holds, or −1 if none.
 
         alpha_limit: |α| > α_S at any 1 ms sample of the step (if terminate_on_alpha_limit);
@@ -179,8 +206,9 @@ class Task:
         the surface); depth_limit: the depth leaves target ± DEPTH_BAND.
         """
         depth = -state[Y]
+        target = self.target_depth if target is None else target
         cause = np.full(depth.shape, -1)
-        cause = np.where(np.abs(depth - self.target_depth) > DEPTH_BAND, 2, cause)
+        cause = np.where(np.abs(depth - target) > DEPTH_BAND, 2, cause)
         cause = np.where(depth < self.params.body_radius, 1, cause)
         if self.terminate_on_alpha_limit:
             cause = np.where(alpha_peak > self.params.alpha_limit, 0, cause)

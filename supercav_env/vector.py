@@ -80,6 +80,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator] = []
         self._options: dict[str, Any] | None = None
         self._all = np.ones(n, dtype=bool)
+        self._target: np.ndarray | float = self.target_depth  # the target now, m
         self._buffer = np.empty((n, _BLOCK, 3))
         self._cursor = np.full(n, _BLOCK)
 
@@ -126,7 +127,9 @@ class SupercavDepthVectorEnv(VectorEnv):
         if not np.isfinite(state).all():
             raise FloatingPointError("the physics produced a non-finite state")
         integral = self._integral if rows is None else self._integral[rows]
-        obs = np.ascontiguousarray(self.task.observe(state, integral), dtype=np.float32)
+        target = self._target if rows is None or np.ndim(self._target) == 0 else \
+            self._target[rows]
+        obs = np.ascontiguousarray(self.task.observe(state, integral, target), dtype=np.float32)
         if self.observation_noise:  # as the single env: noise on the float32 observation
             rngs = self._rngs if rows is None else [self._rngs[i] for i in rows]
             noise = np.stack([g.standard_normal(obs.shape[1]) for g in rngs])
@@ -142,7 +145,7 @@ class SupercavDepthVectorEnv(VectorEnv):
                terms: dict[str, np.ndarray], mask: np.ndarray | None = None) -> dict[str, Any]:
         s = self._state
         values = {
-            "depth": -s[Y], "depth_error": -s[Y] - self.target_depth, "alpha": s[ALPHA].copy(),
+            "depth": -s[Y], "depth_error": -s[Y] - self._target, "alpha": s[ALPHA].copy(),
             "alpha_peak": peak, "theta": s[THETA].copy(), "omega": s[OMEGA].copy(),
             "rudder": s[RUDDER].copy(), "rudder_command": command, "weight": s[WEIGHT].copy(),
             "speed": s[SPEED].copy(), "time": self._steps * self.control_period,
@@ -179,6 +182,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         start_state(self.task, self.start, np.random.default_rng(0), options)  # validate
         self._options = options
         self._reset_rows(rows)
+        self._target = self.task.target_at(self._steps * self.control_period)
         self._prev_done[rows] = False
         obs = self._observe(rows)
         zero = np.zeros(self.num_envs)
@@ -264,6 +268,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._options = options
         self._state = np.empty((N_STATE, n))
         self._reset_rows(np.arange(n))
+        self._target = self.task.target_at(self._steps * self.control_period)
         self._prev_done[:] = False
         zero = np.zeros(n)
         terms = {"depth": zero, "alpha": zero.copy(), "rudder_rate": zero.copy(),
@@ -291,12 +296,13 @@ class SupercavDepthVectorEnv(VectorEnv):
         command = task.command(a)
         self._state, peak = self.plant.step(self._state, command, self._steps * self.control_period)
         self._steps += 1
-        self._integral = task.integrate_error(self._integral, self._state)
-        cause = task.termination(self._state, peak)
+        target = task.target_at(self._steps * self.control_period)
+        self._integral = task.integrate_error(self._integral, self._state, target)
+        cause = task.termination(self._state, peak, target)
         terminated = cause >= 0
         truncated = ~terminated & (self._steps >= task.n_steps)
         terms = task.reward_terms(self._state, peak, a, self._prev_action, terminated,
-                                  task.n_steps - self._steps)
+                                  task.n_steps - self._steps, target)
         self._prev_action = a
 
         done = self._prev_done
@@ -311,5 +317,6 @@ class SupercavDepthVectorEnv(VectorEnv):
             peak[rows] = np.abs(self._state[ALPHA, rows])
         reward = terms["depth"] + terms["alpha"] + terms["rudder_rate"] + terms["termination"]
         self._prev_done = terminated | truncated
+        self._target = task.target_at(self._steps * self.control_period)
         obs = self._observe()
         return obs, reward, terminated, truncated, self._infos(command, peak, cause, terms)

@@ -285,3 +285,39 @@ def test_domain_randomization_starts_at_the_drawn_trim_and_delays() -> None:
 def test_bad_domain_randomization_raises(value, error, message: str) -> None:
     with pytest.raises(error, match=message):
         SupercavDepthEnv(domain_randomization=value)
+
+
+def test_target_depth_schedule_steps_the_target() -> None:
+    """A depth-change task: 2 m, then 3 m from t = 1 s; the error, the integral, the reward and
+    the depth band follow the target in force."""
+    env = SupercavDepthEnv(target_depth=((0.0, 2.0), (1.0, 3.0)))
+    obs, info = env.reset(seed=0, options={"state": {}})
+    assert info["depth"] == 2.0 and info["depth_error"] == 0.0
+    for _ in range(50):
+        obs, reward, terminated, truncated, info = env.step(np.zeros(1, np.float32))
+    assert info["time"] == pytest.approx(1.0)
+    assert info["depth_error"] == pytest.approx(info["depth"] - 3.0)
+    assert env.decode_observation(obs)["depth_error"] == pytest.approx(info["depth_error"], abs=1e-6)
+    assert info["reward_terms"]["depth"] == pytest.approx(-min((info["depth_error"] / 0.5) ** 2, 4))
+    native = gym.make_vec("SupercavDepth-v0", num_envs=2, target_depth=((0.0, 2.0), (1.0, 3.0)))
+    sync = gym.make_vec("SupercavDepth-v0", num_envs=2, vectorization_mode="sync",
+                        target_depth=((0.0, 2.0), (1.0, 3.0)))
+    o1, _ = native.reset(seed=1)
+    o2, _ = sync.reset(seed=1)
+    for _ in range(60):
+        a = np.zeros((2, 1), np.float32)
+        r1, r2 = native.step(a), sync.step(a)
+        np.testing.assert_allclose(r1[4]["depth_error"], r2[4]["depth_error"], atol=1e-12)
+        np.testing.assert_allclose(r1[1], r2[1], atol=1e-12)
+
+
+@pytest.mark.parametrize("value, error, message", [
+    (((1.0, 2.0),), ValueError, "must start at time 0 s"),
+    (((0.0, 2.0), (0.0, 3.0)), ValueError, "times must be finite and increasing"),
+    (((0.0, -2.0),), ValueError, "depths must be finite and > 0 m"),
+    ("deep", TypeError, "target_depth must be a number"),
+    (((0.0,),), TypeError, r"\(time s, depth m\) pairs"),
+])
+def test_bad_target_schedule_raises(value, error, message: str) -> None:
+    with pytest.raises(error, match=message):
+        SupercavDepthEnv(target_depth=value)
