@@ -12,7 +12,11 @@ its companions (28), PI and trim hold, all with the stable-baselines3 ``predict`
     obs, reward, terminated, truncated, info = env.step(action)
     action, state = ctrl.predict(obs, state=state)   # pass the integrator back
 
-Default gains: ``baselines/gains.json``, written by ``python -m baselines.tune``. Golden
+Optimal control beside them: `LQI` (discrete LQR with integral action) and `LinearMPC`
+(constrained MPC, |α| ≤ 0.89 α_S, OSQP), with the same contract and ``from_env``.
+
+Default gains: ``baselines/gains.json``, written by ``python -m baselines.tune``; the LQI and MPC
+weights: ``baselines/optimal_weights.json``, written by ``python -m baselines.tune_optimal``. Golden
 trajectories for the regression test: ``python -m baselines.golden``.
 """
 
@@ -20,8 +24,10 @@ from .controllers import (
     PI, PID, Controller, NominalModel, RelayAmplitudeWarning, RudderAlphaStep, SignSwitchingPID,
     TrimHold, relay_amplitude_bound, rudder_alpha_step,
 )
+from .lqi import LQI
+from .mpc import LinearMPC
 
 __all__ = [
-    "PI", "PID", "Controller", "NominalModel", "RelayAmplitudeWarning", "RudderAlphaStep",
-    "SignSwitchingPID", "TrimHold", "relay_amplitude_bound", "rudder_alpha_step",
+    "LQI", "LinearMPC", "PI", "PID", "Controller", "NominalModel", "RelayAmplitudeWarning",
+    "RudderAlphaStep", "SignSwitchingPID", "TrimHold", "relay_amplitude_bound", "rudder_alpha_step",
 ]

@@ -345,9 +345,9 @@ class Plant:
         z = state[:6]
         z.append(command)
         z.append(self.ramp.rate_one(time))
-        out = (np.array(z) @ self._PT).tolist()
-        samples = out[6:]
-        peak = max(max(samples), -min(samples), abs(state[ALPHA]))
+        out = np.array(z).dot(self._PT).tolist()  # ndarray.dot: the least call overhead
+        samples = sorted(out[6:])
+        peak = max(samples[-1], -samples[0], abs(state[ALPHA]))
         linear = self._exact_ok and peak <= self._alpha_limit
         if linear:
             for end in self.ramp.finite_ends_list:

@@ -312,7 +312,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._steps * self.control_period
 
     def _observation(self) -> np.ndarray:
-        if not all(map(math.isfinite, self._x)):  # never silently clip a NaN or inf away
+        if not math.isfinite(sum(self._x)):  # never silently clip a NaN or inf away
             raise FloatingPointError(f"the physics produced a non-finite state {self._x}")
         obs = self.task.observe_one(self._x, self._integral, self._target)
         if self._noise:
@@ -337,7 +337,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             "rudder_command": command,
             "weight": weight,
             "speed": speed,
-            "time": self.time,
+            "time": self._steps * self.control_period,
             "termination": termination,
             "reward_terms": reward_terms,
         }
@@ -379,11 +379,13 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             raise RuntimeError("call reset() before step()")
         a = _action_value(action)
         task = self.task
-        command = task.k_0 + a * self.params.rudder_authority  # k_c = k_0 + a k_auth
+        command = task.k_0 + a * task.k_auth  # k_c = k_0 + a k_auth
         self._x, peak = self.plant.step_one(self._x, command, self._steps * self.control_period)
         self._steps += 1
         depth = -self._x[Y]
-        self._target = target = task.target_at_one(self.time)
+        if self.target_schedule is not None:
+            self._target = task.target_at_one(self._steps * self.control_period)
+        target = self._target
         self._integral = task.integrate_error_one(self._integral, depth, target)
         cause = task.termination_one(depth, peak, target)
         terminated = cause >= 0
@@ -422,7 +424,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
 def _action_value(action: Any) -> float:
     """The action as a float clipped to [−1, 1]; NaN, inf or a wrong shape raise ValueError."""
     if type(action) is np.ndarray and action.shape == (1,):
-        a = float(action[0])
+        a = action.item()
     else:
         arr = np.asarray(action, dtype=np.float64)
         if arr.shape not in ((1,), ()):

@@ -46,6 +46,7 @@ class Task:
         alpha_0, k_0 = dynamics.trim(self.params)
         object.__setattr__(self, "alpha_0", float(alpha_0))
         object.__setattr__(self, "k_0", float(k_0))
+        object.__setattr__(self, "k_auth", self.params.rudder_authority)
         p = self.params
         # physical value = scale * observation (+ offset)
         scale = np.array([0.5, 1.0, p.alpha_limit, p.alpha_limit, 0.5, p.rudder_authority, 1.0])
@@ -159,12 +160,13 @@ class Task:
     def observe_one(self, state: list[float], integral: float, target: float) -> np.ndarray:
         """``observe`` for one state (N_STATE floats): a (7,) float32 observation."""
         y, theta, alpha, omega, rudder, _, v = state
-        sc, bound = self._scale_list, OBSERVATION_BOUND
-        raw = ((-y - target) / sc[0], -v * (theta - alpha) / sc[1], theta / sc[2],
-               alpha / sc[3], omega / sc[4], (rudder - self.k_0) / sc[5], integral / sc[6])
+        s0, s1, s2, s3, s4, s5, s6 = self._scale_list
+        bound = OBSERVATION_BOUND
+        raw = ((-y - target) / s0, -v * (theta - alpha) / s1, theta / s2, alpha / s3,
+               omega / s4, (rudder - self.k_0) / s5, integral / s6)
         if max(raw) > bound or min(raw) < -bound:
             raw = [min(max(x, -bound), bound) for x in raw]
-        return np.array(raw, dtype=np.float32)
+        return np.array(raw, np.float32)
 
     def reward_terms_one(self, depth: float, alpha_peak: float, action: float,
                          prev_action: float, terminated: bool, steps_left: int, target: float
