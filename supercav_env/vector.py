@@ -294,6 +294,15 @@ class SupercavDepthVectorEnv(VectorEnv):
             return self._step_loop(a)
         task = self.task
         command = task.command(a)
+        # Next-step autoreset: the vehicles whose episode ended last step start a new one now
+        # and ignore the action. Reset them before the physics, so that they are stepped from
+        # their fresh (linear-regime) start rather than from a state past α_S; their stepped
+        # values are then replaced by the fresh start.
+        rows = np.flatnonzero(self._prev_done) if self._prev_done.any() else None
+        if rows is not None:
+            self._reset_rows(rows)
+            fresh_state = self._state[:, rows].copy()
+            fresh_action = self._prev_action[rows].copy()
         self._state, peak = self.plant.step(self._state, command, self._steps * self.control_period)
         self._steps += 1
         target = task.target_at(self._steps * self.control_period)
@@ -304,17 +313,17 @@ class SupercavDepthVectorEnv(VectorEnv):
         terms = task.reward_terms(self._state, peak, a, self._prev_action, terminated,
                                   task.n_steps - self._steps, target)
         self._prev_action = a
-
-        done = self._prev_done
-        if done.any():  # next-step autoreset: these vehicles start a new episode instead
-            rows = np.flatnonzero(done)
-            self._reset_rows(rows)
+        if rows is not None:
+            self._state[:, rows] = fresh_state
+            self._integral[rows] = 0.0
+            self._steps[rows] = 0
+            self._prev_action[rows] = fresh_action
             for term in terms.values():
                 term[rows] = 0.0
             terminated[rows] = truncated[rows] = False
             cause[rows] = -1
-            command[rows] = self._state[RUDDER, rows]
-            peak[rows] = np.abs(self._state[ALPHA, rows])
+            command[rows] = fresh_state[RUDDER]
+            peak[rows] = np.abs(fresh_state[ALPHA])
         reward = terms["depth"] + terms["alpha"] + terms["rudder_rate"] + terms["termination"]
         self._prev_done = terminated | truncated
         self._target = task.target_at(self._steps * self.control_period)
