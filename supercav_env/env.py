@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -179,8 +179,8 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     | `target_depth`             | float, m, or schedule | 2.0      | depth to hold, or ((t s, h m), ...) |
     | `terminate_on_alpha_limit` | bool          | True             | end at |α| > α_S                |
     | `observation_noise`        | float         | 0.0              | std of noise on scaled obs      |
-    | `start`                    | StartDistribution | defaults     | start perturbation ranges       |
-    | `reward_weights`           | RewardWeights | defaults         | reward weights                  |
+    | `start`                    | StartDistribution or dict | defaults | start perturbation ranges |
+    | `reward_weights`           | RewardWeights or dict | defaults | reward weights                  |
     | `domain_randomization`     | bool or dict  | False            | per-episode vehicle draws       |
     | `render_mode`              | str or None   | None             | "rgb_array" or "human" (below)  |
 
@@ -247,10 +247,14 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"observation_noise must be finite and >= 0, got {observation_noise!r}")
         if start is None:
             start = StartDistribution()
+        elif isinstance(start, Mapping):  # e.g. from a YAML file (rl-zoo3 env_kwargs)
+            start = StartDistribution(**start)
         if not isinstance(start, StartDistribution):
             raise TypeError(f"start must be a StartDistribution, got {type(start).__name__}")
         if reward_weights is None:
             reward_weights = RewardWeights()
+        elif isinstance(reward_weights, Mapping):  # e.g. from a YAML file (rl-zoo3 env_kwargs)
+            reward_weights = RewardWeights(**reward_weights)
         if not isinstance(reward_weights, RewardWeights):
             raise TypeError(
                 f"reward_weights must be a RewardWeights, got {type(reward_weights).__name__}")

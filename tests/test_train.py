@@ -1,0 +1,271 @@
+"""Tests of the training and benchmarking package (issue 5): metrics on synthetic trajectories with
+known answers, load_policy for every spec, save → load identity, --resume, evaluate, a benchmark
+smoke test. Fast (tiny runs); the full training runs are marked ``slow``."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+import supercav_env  # noqa: F401
+import train
+from train.benchmark import SCENARIOS, markdown_table, run_benchmark, write_outputs
+from train.config import build_env_kwargs, parse_env_kwargs, parse_hyperparams, plain_env_kwargs
+from train.evaluation import Trajectories, episode_metrics, summarize
+from train.policies import AGENTS_DIR, POLICY_SPECS, SB3Policy
+from supercav_env.params import RewardWeights, VehicleParams
+
+ALPHA_S = math.radians(1.5)  # α_S of the default vehicle, rad
+
+
+# --- metrics on synthetic trajectories ------------------------------------------------------------
+def synthetic(depth_error, action, alpha_peak, command, reward, length, termination,
+              dt=0.02) -> Trajectories:
+    """Two-dimensional (T+1, N) / (T, N) arrays from per-episode lists (padded with NaN)."""
+    n_steps = max(len(a) for a in action)
+    n = len(action)
+
+    def pad(rows, size):
+        out = np.full((size, n), np.nan)
+        for i, r in enumerate(rows):
+            out[: len(r), i] = r
+        return out
+
+    de = pad(depth_error, n_steps + 1)
+    return Trajectories(
+        depth_error=de, alpha=np.zeros_like(de), theta=np.zeros_like(de), rudder=np.zeros_like(de),
+        rudder_command=pad(command, n_steps + 1), alpha_peak=pad(alpha_peak, n_steps),
+        action=pad(action, n_steps), reward=pad(reward, n_steps),
+        length=np.array(length), termination=tuple(termination), seeds=tuple(range(n)),
+        control_period=dt, alpha_limit=ALPHA_S, target_depth=2.0)
+
+
+def test_metrics_on_synthetic_trajectories():
+    # episode 0: 4 steps, error 0.3 at the start (excluded), then 0.1, -0.1, 0.1, -0.1 → RMS 0.1;
+    #   actions +,-,+,- → 3 switches in 0.08 s; command 0 → 1, 0, 1, 0 (rad) → TV 4 rad / 0.08 s.
+    # episode 1: 2 steps, ends by alpha_limit; errors 0.3, 0.4 → RMS sqrt((0.09 + 0.16) / 2)
+    #   = 0.3536; peak 2 α_S; action 0.5, 0 → the zero keeps the side: no switch.
+    traj = synthetic(
+        depth_error=[[0.3, 0.1, -0.1, 0.1, -0.1], [0.0, 0.3, 0.4]],
+        action=[[1.0, -1.0, 1.0, -1.0], [0.5, 0.0]],
+        alpha_peak=[[0.5 * ALPHA_S, 0.9 * ALPHA_S, 0.2 * ALPHA_S, 0.1 * ALPHA_S],
+                    [ALPHA_S, 2.0 * ALPHA_S]],
+        command=[[0.0, 1.0, 0.0, 1.0, 0.0], [0.0, 0.5, 0.5]],
+        reward=[[-1.0, -2.0, -3.0, -4.0], [-0.5, -10.0]],
+        length=[4, 2], termination=[None, "alpha_limit"])
+    m = episode_metrics(traj)
+    np.testing.assert_allclose(m["rms_depth_error"], [0.1, math.sqrt(0.125)], rtol=1e-12)
+    np.testing.assert_allclose(m["final_abs_depth_error"], [0.1, 0.4])
+    np.testing.assert_allclose(m["worst_alpha_ratio"], [0.9, 2.0])
+    np.testing.assert_array_equal(m["alpha_limit_rate"], [0.0, 1.0])
+    np.testing.assert_array_equal(m["broach_rate"], [0.0, 0.0])
+    np.testing.assert_allclose(m["rudder_tv_per_s"], [4.0 / 0.08, 0.5 / 0.04])
+    np.testing.assert_allclose(m["switches_per_s"], [3 / 0.08, 0.0])
+    np.testing.assert_allclose(m["mean_return"], [-10.0, -10.5])
+    np.testing.assert_allclose(m["episode_time"], [0.08, 0.04])
+
+    s = summarize(m)
+    assert s["episodes"] == 2
+    assert s["alpha_limit_rate_mean"] == 0.5
+    assert s["worst_alpha_ratio_max"] == 2.0
+    assert s["mean_return_mean"] == pytest.approx(-10.25)
+    assert s["mean_return_std"] == pytest.approx(0.25)
+    assert s["mean_return_ci95"] == pytest.approx(1.959964 * 0.25 / math.sqrt(2))
+
+
+def test_metrics_reject_empty_episode():
+    traj = synthetic([[0.0, 0.1]], [[0.0]], [[0.0]], [[0.0, 0.0]], [[0.0]], [0], [None])
+    with pytest.raises(ValueError, match="at least one step"):
+        episode_metrics(traj)
+
+
+def test_metrics_of_a_real_episode_match_the_env():
+    """On the env: the recorded reward sum is the return, and rms matches baselines' runner."""
+    from baselines.rollout import run_episodes
+    pid = train.load_policy("pid")
+    ev = train.evaluate(pid, episodes=3, seed=5)
+    ref = run_episodes(train.load_policy("pid"), [5, 6, 7]).metrics()
+    np.testing.assert_allclose(ev.metrics["rms_depth_error"], ref["rms_depth_error"], rtol=1e-12)
+    np.testing.assert_allclose(ev.metrics["worst_alpha_ratio"], ref["worst_alpha_ratio"])
+    np.testing.assert_allclose(ev.metrics["switches_per_s"], ref["switches_per_second"])
+    env = gym.make("SupercavDepth-v0")
+    obs, _ = env.reset(seed=5)
+    ctrl, state, start, total, done = train.load_policy("pid"), None, True, 0.0, False
+    while not done:
+        a, state = ctrl.predict(obs, state=state, episode_start=start)
+        obs, r, term, trunc, _ = env.step(a)
+        total, start, done = total + r, False, term or trunc
+    assert ev.metrics["mean_return"][0] == pytest.approx(total, rel=1e-12)
+
+
+# --- configuration --------------------------------------------------------------------------------
+def test_env_kwargs_parse_and_build():
+    spec = parse_env_kwargs(["control_period=0.24", "scenario=paper",
+                             "reward_weights.alpha_margin=0.7", "params.weight_ramp=[[0.5, 100], [.inf, 4]]"])
+    assert spec["control_period"] == 0.24 and spec["scenario"] == "paper"
+    kwargs = build_env_kwargs(spec)
+    assert kwargs["reward_weights"] == RewardWeights(alpha_margin=0.7)
+    assert kwargs["params"].weight_ramp == ((0.5, 100.0), (math.inf, 4.0))
+    assert build_env_kwargs(plain_env_kwargs(kwargs)) == kwargs
+    with pytest.raises(ValueError, match="key=value"):
+        parse_env_kwargs(["control_period"])
+    with pytest.raises(ValueError, match="unknown RewardWeights field"):
+        build_env_kwargs({"reward_weights": {"nope": 1}})
+
+
+def test_shipped_hyperparams_parse():
+    for algo in ("ppo", "sac"):
+        cfg = parse_hyperparams(train.config.load_hyperparams(algo))
+        assert cfg.n_timesteps > 0 and cfg.n_envs >= 1
+        assert cfg.normalize is not None and cfg.normalize["gamma"] == cfg.algo_kwargs["gamma"]
+        assert isinstance(cfg.algo_kwargs["policy_kwargs"], dict)
+
+
+# --- policies -------------------------------------------------------------------------------------
+@pytest.mark.parametrize("spec", POLICY_SPECS)
+def test_load_policy_each_spec(spec):
+    env = gym.make("SupercavDepth-v0")
+    if spec in ("ppo", "sac") and not (AGENTS_DIR / spec / "model.zip").is_file():
+        pytest.skip(f"no shipped {spec} agent")
+    policy = train.load_policy(spec, env=env)
+    obs = np.stack([env.reset(seed=s)[0] for s in range(3)])
+    a, _ = policy.predict(obs, episode_start=np.ones(3, dtype=bool), deterministic=True)
+    assert a.shape == (3, 1)
+    a1, _ = policy.predict(obs[0], episode_start=np.ones(1, dtype=bool), deterministic=True)
+    assert a1.shape == (1,)
+
+
+def test_load_policy_rejects_bad_specs(tmp_path):
+    with pytest.raises(ValueError, match="spec must be one of"):
+        train.load_policy("lqr")
+    with pytest.raises(ValueError, match="ppo=PATH"):
+        train.load_policy("dqn=somewhere")
+    with pytest.raises(FileNotFoundError, match="no model"):
+        train.load_policy(f"ppo={tmp_path}")
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """A 512-step PPO run (2 envs) with checkpoints every 256 steps; the shipped hyperparameters
+    but with observation normalisation on, so that the frozen statistics are exercised."""
+    folder = tmp_path_factory.mktemp("runs")
+    hyperparams = train.config.load_hyperparams("ppo")
+    hyperparams["normalize"] = "dict(norm_obs=True, norm_reward=True)"
+    conf = folder / "ppo.yml"
+    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
+    out = folder / "ppo"
+    train.train("ppo", timesteps=512, n_envs=2, out=out, progress_bar=False, eval_every=256,
+                checkpoint_every=256, seed=3, hyperparams_file=conf)
+    return out
+
+
+def test_run_folder_contents(tiny_run):
+    for name in ("model.zip", "vecnormalize.pkl", "config.yml", "versions.json"):
+        assert (tiny_run / name).is_file(), name
+    config = yaml.safe_load((tiny_run / "config.yml").read_text())
+    assert config["seed"] == 3 and config["n_envs"] == 2 and config["total_timesteps"] == 512
+    assert config["hyperparams"]["n_timesteps"] == 512
+    assert (tiny_run / "checkpoints" / "rl_model_256_steps.zip").is_file()
+    assert (tiny_run / "checkpoints" / "rl_model_vecnormalize_256_steps.pkl").is_file()
+    assert (tiny_run / "eval" / "evaluations.npz").is_file()
+    assert any((tiny_run / "tb").iterdir())
+
+
+def test_save_load_identical_actions(tiny_run):
+    """The policy loaded from the run folder acts exactly as the in-memory model + statistics."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    env = gym.make("SupercavDepth-v0")
+    obs = np.stack([env.reset(seed=s)[0] for s in range(8)])
+    loaded = train.load_policy(f"ppo={tiny_run}")
+    model = PPO.load(tiny_run / "model.zip", device="cpu")
+    norm = VecNormalize.load(str(tiny_run / "vecnormalize.pkl"),
+                             DummyVecEnv([lambda: gym.make("SupercavDepth-v0")]))
+    expected, _ = model.predict(norm.normalize_obs(obs), deterministic=True)
+    actual, _ = loaded.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(actual, expected)
+    assert isinstance(loaded, SB3Policy) and loaded.normalizer.norm_obs
+    assert not np.array_equal(loaded.normalize(obs), obs)
+    # frozen statistics: predicting does not move them
+    mean = loaded.normalizer.obs_rms.mean.copy()
+    loaded.predict(obs * 3.0)
+    np.testing.assert_array_equal(loaded.normalizer.obs_rms.mean, mean)
+    # the model.zip path and a checkpoint path load too
+    a2, _ = train.load_policy(f"ppo={tiny_run / 'model.zip'}").predict(obs)
+    np.testing.assert_array_equal(a2, expected)
+    train.load_policy(f"ppo={tiny_run / 'checkpoints' / 'rl_model_256_steps.zip'}").predict(obs)
+
+
+def test_resume_continues_the_run(tiny_run, tmp_path):
+    out = tmp_path / "resumed"
+    train.train("ppo", timesteps=1024, resume=tiny_run / "checkpoints" / "rl_model_512_steps.zip",
+                out=out, progress_bar=False, eval_every=10_000, checkpoint_every=10_000)
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["total_timesteps"] == 1024 and config["resumed_at_timesteps"] == 512
+    assert config["hyperparams"]["n_envs"] == 2
+    with pytest.raises(ValueError, match="must exceed"):
+        train.train("ppo", timesteps=512, resume=out, progress_bar=False)
+
+
+def test_evaluate_spec_and_object():
+    ev = train.evaluate("sign_switching_pid", episodes=3, seed=0)
+    assert ev["episodes"] == 3 and ev["alpha_limit_rate_mean"] == 0.0
+    assert ev.trajectories.seeds == (0, 1, 2)
+    ev2 = train.evaluate(train.load_policy("sign_switching_pid"), episodes=3, seed=0)
+    assert ev2.summary == ev.summary
+    paper = train.evaluate("pid", episodes=2, env_kwargs={"control_period": 0.24})
+    assert paper.trajectories.action.shape == (17, 2)  # 4 s at 240 ms: 17 steps
+
+
+def test_benchmark_smoke(tmp_path, tiny_run):
+    specs = ["pid", "trim_hold", f"ppo={tiny_run}"]
+    results = run_benchmark(specs, episodes=2)
+    assert set(results) == set(SCENARIOS)
+    assert {"nominal", "booster", "paper_sampling"} <= set(SCENARIOS)
+    for by_policy in results.values():
+        assert list(by_policy) == specs
+    paths = write_outputs(results, tmp_path)
+    table = paths["md"].read_text()
+    lines = [line for line in table.splitlines() if line.startswith("| ")]
+    assert len(lines) == len(SCENARIOS) * len(specs) + 1  # header + rows
+    assert "rms_depth_error_mean" in paths["csv"].read_text()
+    for key in ("metrics", "trajectories_nominal", "trajectories_booster"):
+        assert paths[key].stat().st_size > 10_000
+    assert "| nominal | pid |" in markdown_table(results)
+
+
+def test_booster_scenario_is_the_papers_ramp():
+    params = SCENARIOS["booster"]["params"]
+    assert params.weight_ramp[0] == pytest.approx((0.5, 25e3 / 220.0))
+    assert params.weight_ramp[1][0] == math.inf
+    assert params.weight_ramp[1][1] == pytest.approx(VehicleParams().weight_ramp[0][1])
+    assert SCENARIOS["paper_sampling"] == {"control_period": 0.24}
+
+
+# --- long runs ------------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_shipped_ppo_beats_pid_from_scratch(tmp_path):
+    """Train PPO as the shipped agent was trained (``python -m train ppo --seed 1``, about 7 min
+    on 2 cores, see train/agents/README.md); the result must end no episode by the α-limit and
+    beat the tuned PID's RMS depth error on seeds 0..99 (measured: 0.0268 m against 0.0303 m)."""
+    run = train.train("ppo", seed=1, out=tmp_path / "ppo", progress_bar=False)
+    ppo = train.evaluate(f"ppo={run}", episodes=100, seed=0)
+    pid = train.evaluate("pid", episodes=100, seed=0)
+    assert ppo["alpha_limit_rate_mean"] == 0.0
+    assert ppo["rms_depth_error_mean"] < pid["rms_depth_error_mean"]
+
+
+def test_native_vector_env_trains(tmp_path):
+    """--vec native: the env's numpy vector env through train.vecenv.GymnasiumVecEnvAdapter."""
+    pytest.importorskip("train.vecenv")
+    out = train.train("ppo", timesteps=512, n_envs=2, vec="native", out=tmp_path / "nat",
+                      progress_bar=False, eval_every=10_000, checkpoint_every=10_000)
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["vec"] == "native" and config["total_timesteps"] == 512
+    with pytest.raises(ValueError, match="vec must be one of"):
+        train.train("ppo", timesteps=512, vec="subproc", out=tmp_path / "bad")

@@ -1,0 +1,184 @@
+"""Hyperparameters (rl-zoo3 YAML format) and environment keyword arguments.
+
+Hyperparameter files ``train/hyperparams/{algo}.yml`` are keyed by env id, in the format of
+rl-baselines3-zoo, so ``python -m rl_zoo3.train --algo ppo --env SupercavDepth-v0 --gym-packages
+supercav_env --conf-file train/hyperparams/ppo.yml`` reads them too. Recognised special keys (as
+in rl-zoo3): ``n_envs``, ``n_timesteps``, ``policy``, ``normalize`` (bool, dict, or a string
+such as ``"dict(norm_obs=True, norm_reward=True)"``; VecNormalize's ``gamma`` follows the
+algorithm's ``gamma``), ``policy_kwargs`` (dict or a Python string evaluated with ``nn`` =
+``torch.nn`` and ``dict`` only), ``env_kwargs``; ``learning_rate``/``clip_range`` may be
+``"lin_<value>"`` (linear decay to 0). Every other key goes to the algorithm's constructor.
+
+Environment keyword arguments are plain data (YAML/JSON-able) in configs and on the command line;
+`build_env_kwargs` turns the dataclass-valued ones (``params``, ``start``, ``reward_weights``)
+into their dataclasses: ``{"reward_weights": {"alpha_margin": 0.7}}`` becomes
+``reward_weights=RewardWeights(alpha_margin=0.7)``. On the command line: ``--env-kwargs
+scenario=paper control_period=0.24 reward_weights.alpha_margin=0.7 params.mass=110``.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from pathlib import Path
+from typing import Any, Callable
+
+import yaml
+
+from supercav_env.params import RewardWeights, StartDistribution, VehicleParams
+
+ENV_ID = "SupercavDepth-v0"
+ALGOS = ("ppo", "sac")
+HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+
+DATACLASS_KWARGS: dict[str, type] = {
+    "params": VehicleParams, "start": StartDistribution, "reward_weights": RewardWeights,
+}
+"""Env keyword arguments whose value is a dataclass, given as a dict of its fields."""
+
+SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs")
+"""rl-zoo3 keys that are not constructor arguments of the algorithm."""
+
+
+def hyperparams_path(algo: str) -> Path:
+    """``train/hyperparams/{algo}.yml``."""
+    _check_algo(algo)
+    return HYPERPARAMS_DIR / f"{algo}.yml"
+
+
+def _check_algo(algo: str) -> None:
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+
+
+def load_hyperparams(algo: str, path: str | Path | None = None, env_id: str = ENV_ID
+                     ) -> dict[str, Any]:
+    """The hyperparameters of ``env_id`` in an rl-zoo3 YAML file (default: the shipped one)."""
+    path = Path(path) if path is not None else hyperparams_path(algo)
+    with open(path, encoding="utf-8") as f:
+        table = yaml.safe_load(f)
+    if not isinstance(table, dict) or env_id not in table:
+        raise ValueError(f"hyperparameter file {path} has no entry for env id {env_id!r}")
+    return copy.deepcopy(table[env_id])
+
+
+def eval_python(text: str, what: str) -> Any:
+    """Evaluate an rl-zoo3 Python string (``policy_kwargs``, ``normalize``) with only ``dict``
+    and ``nn`` (torch.nn) in scope."""
+    from torch import nn
+    try:
+        return eval(text, {"__builtins__": {}}, {"dict": dict, "nn": nn})  # noqa: S307
+    except Exception as exc:  # noqa: BLE001
+        raise ValueError(f"{what} {text!r} is not a valid rl-zoo3 Python expression: {exc}") from exc
+
+
+def linear_schedule(initial: float) -> Callable[[float], float]:
+    """Linear decay from ``initial`` to 0 over training (SB3 passes the remaining progress)."""
+    def schedule(progress_remaining: float) -> float:
+        return progress_remaining * initial
+    return schedule
+
+
+@dataclasses.dataclass
+class AlgoConfig:
+    """Hyperparameters split the way SB3 needs them."""
+
+    n_envs: int
+    n_timesteps: int
+    policy: str
+    normalize: dict[str, Any] | None  # VecNormalize kwargs, None: no normalisation
+    algo_kwargs: dict[str, Any]  # constructor arguments, schedules and policy_kwargs built
+    env_kwargs: dict[str, Any]  # plain data (see build_env_kwargs)
+
+
+def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
+    """Split rl-zoo3 hyperparameters into an `AlgoConfig` (schedules, policy_kwargs evaluated)."""
+    hp = copy.deepcopy(hyperparams)
+    n_envs = int(hp.pop("n_envs", 1))
+    n_timesteps = int(float(hp.pop("n_timesteps")))
+    policy = hp.pop("policy", "MlpPolicy")
+    normalize = hp.pop("normalize", False)
+    env_kwargs = hp.pop("env_kwargs", {}) or {}
+    if isinstance(normalize, str):
+        normalize = eval_python(normalize, "normalize")
+    if normalize is True:
+        normalize = {}
+    if normalize is False:
+        normalize = None
+    elif not isinstance(normalize, dict):
+        raise ValueError(f"normalize must be a bool, a dict or a dict string, got {normalize!r}")
+    else:
+        normalize = dict(normalize)
+        if "gamma" in hp:  # as rl-zoo3: VecNormalize's return discount = the algorithm's gamma
+            normalize["gamma"] = hp["gamma"]
+    if isinstance(hp.get("policy_kwargs"), str):
+        hp["policy_kwargs"] = eval_python(hp["policy_kwargs"], "policy_kwargs")
+    for key in ("learning_rate", "clip_range", "clip_range_vf"):
+        value = hp.get(key)
+        if isinstance(value, str):
+            kind, _, initial = value.partition("_")
+            if kind != "lin":
+                raise ValueError(f"{key} must be a number or 'lin_<value>', got {value!r}")
+            hp[key] = linear_schedule(float(initial))
+    if "train_freq" in hp and isinstance(hp["train_freq"], list):
+        hp["train_freq"] = tuple(hp["train_freq"])
+    return AlgoConfig(n_envs, n_timesteps, policy, normalize, hp, dict(env_kwargs))
+
+
+# --- environment keyword arguments ----------------------------------------------------------------
+def parse_env_kwargs(items: list[str] | None) -> dict[str, Any]:
+    """``["k=v", "reward_weights.alpha_margin=0.7", ...]`` → nested plain dict (values read as
+    YAML scalars: numbers, booleans, strings, ``.inf``)."""
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--env-kwargs items must look like key=value, got {item!r}")
+        value = yaml.safe_load(text) if text else None
+        head, dot, field = key.partition(".")
+        if dot:
+            if head not in DATACLASS_KWARGS:
+                raise ValueError(f"--env-kwargs {item!r}: only {sorted(DATACLASS_KWARGS)} take "
+                                 f"dotted fields, got {head!r}")
+            out.setdefault(head, {})[field] = value
+        else:
+            out[key] = value
+    return out
+
+
+def _tuples(value: Any) -> Any:
+    return tuple(_tuples(v) for v in value) if isinstance(value, (list, tuple)) else value
+
+
+def build_env_kwargs(spec: dict[str, Any] | None) -> dict[str, Any]:
+    """Plain env kwargs → ``gym.make`` kwargs (dict-valued dataclass kwargs built; dataclass
+    instances passed through)."""
+    out: dict[str, Any] = {}
+    for key, value in (spec or {}).items():
+        cls = DATACLASS_KWARGS.get(key)
+        if cls is not None and isinstance(value, dict):
+            names = {f.name for f in dataclasses.fields(cls)}
+            bad = set(value) - names
+            if bad:
+                raise ValueError(f"env kwarg {key!r}: unknown {cls.__name__} field(s) "
+                                 f"{sorted(bad)}; allowed: {sorted(names)}")
+            value = cls(**{k: _tuples(v) for k, v in value.items()})
+        out[key] = value
+    return out
+
+
+def plain_env_kwargs(kwargs: dict[str, Any] | None) -> dict[str, Any]:
+    """The inverse of `build_env_kwargs`: dataclass values as dicts of their non-default fields
+    (so a config file stays short and YAML-able)."""
+    out: dict[str, Any] = {}
+    for key, value in (kwargs or {}).items():
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
+            default = type(value)()
+            value = {f.name: _lists(getattr(value, f.name)) for f in dataclasses.fields(value)
+                     if getattr(value, f.name) != getattr(default, f.name)}
+        out[key] = value
+    return out
+
+
+def _lists(value: Any) -> Any:
+    return [_lists(v) for v in value] if isinstance(value, tuple) else value

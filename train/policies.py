@@ -1,0 +1,161 @@
+"""`load_policy`: classical controllers and trained agents behind one ``predict`` contract.
+
+Specs:
+
+==========================  ===================================================================
+spec                        policy
+==========================  ===================================================================
+``sign_switching_pid``      `baselines.SignSwitchingPID` (paper's relay law (29)-(30), tuned)
+``pid``                     `baselines.PID` (28), tuned gains
+``pi``                      `baselines.PI` (Section 3's negative result)
+``trim_hold``               `baselines.TrimHold` (rudder at k_0)
+``lqi``, ``mpc``            `baselines.LQI` (discrete LQR with integral action), `baselines.LinearMPC`
+                            (constrained MPC, |α| ≤ 0.9 α_S), where baselines provides them
+``ppo``, ``sac``            the shipped agents in ``train/agents/{ppo,sac}/``
+``ppo=PATH``, ``sac=PATH``  a run folder of ``python -m train ppo|sac`` (or its ``model.zip``,
+                            or a checkpoint ``.zip`` beside its ``*_vecnormalize_*`` file), or
+                            an rl-zoo3 log folder (``logs/ppo/SupercavDepth-v0_1``)
+==========================  ===================================================================
+
+Trained agents are wrapped in `SB3Policy`: ``predict`` takes RAW environment observations and
+applies the run's VecNormalize observation statistics inside, frozen (never updated).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .config import ALGOS, ENV_ID
+
+AGENTS_DIR = Path(__file__).resolve().parent / "agents"
+CLASSICAL = ("sign_switching_pid", "pid", "pi", "trim_hold")
+OPTIMAL = ("lqi", "mpc")
+"""Optimal-control baselines (`baselines.LQI`, `baselines.LinearMPC`), when baselines has them."""
+SHIPPED = ALGOS
+POLICY_SPECS = CLASSICAL + OPTIMAL + SHIPPED
+"""Named specs; a trained run is ``"ppo=PATH"`` or ``"sac=PATH"``."""
+
+
+class SB3Policy:
+    """A trained SB3 model with its frozen observation normalisation, on raw observations.
+
+    Args:
+        model: a stable-baselines3 algorithm (PPO, SAC).
+        normalizer: the run's `VecNormalize` (its ``obs_rms``, ``clip_obs`` and ``epsilon`` are
+            used; ``training`` is set False), or None if the run did not normalise.
+        name: a label for tables and plots.
+    """
+
+    def __init__(self, model: Any, normalizer: Any | None = None, name: str = "agent") -> None:
+        self.model = model
+        self.normalizer = normalizer
+        if normalizer is not None:
+            normalizer.training = False
+            normalizer.norm_reward = False
+        self.name = name
+
+    def normalize(self, observation: np.ndarray) -> np.ndarray:
+        """Observations as the network saw them in training: (x − μ)/√(σ² + ε), clipped."""
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalizer is None or not self.normalizer.norm_obs:
+            return obs
+        return self.normalizer.normalize_obs(obs).astype(np.float32)
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """SB3 ``predict`` on raw observations, shape (7,) or (N, 7); returns ((1,) or (N, 1)
+        actions, the recurrent state (None for these feed-forward policies))."""
+        obs = np.asarray(observation)
+        if obs.shape[-1:] != (7,) or obs.ndim not in (1, 2):
+            raise ValueError(f"observation must have shape (7,) or (N, 7), got shape {obs.shape}")
+        return self.model.predict(self.normalize(obs), state=state, episode_start=episode_start,
+                                  deterministic=deterministic)
+
+    def __repr__(self) -> str:
+        return f"SB3Policy({self.name}, {type(self.model).__name__})"
+
+
+def _algo_class(algo: str) -> Any:
+    from stable_baselines3 import PPO, SAC
+    return {"ppo": PPO, "sac": SAC}[algo]
+
+
+def resolve_run(path: str | Path) -> tuple[Path, Path | None]:
+    """(model .zip, VecNormalize .pkl or None) of a run folder, its model.zip, a checkpoint, or an
+    rl-zoo3 log folder."""
+    path = Path(path)
+    if path.is_dir() and not (path / "model.zip").is_file() and (path / f"{ENV_ID}.zip").is_file():
+        model = path / f"{ENV_ID}.zip"  # an rl-zoo3 log folder, e.g. logs/ppo/SupercavDepth-v0_1
+        norm = path / ENV_ID / "vecnormalize.pkl"
+    elif path.is_dir():
+        model = path / "model.zip"
+        norm = path / "vecnormalize.pkl"
+    else:
+        model = path if path.suffix == ".zip" else path.with_suffix(".zip")
+        match = re.fullmatch(r"(.*)_(\d+)_steps", model.stem)
+        if match:  # CheckpointCallback: rl_model_1000_steps.zip, rl_model_vecnormalize_1000_steps.pkl
+            norm = model.with_name(f"{match[1]}_vecnormalize_{match[2]}_steps.pkl")
+        else:
+            norm = model.with_name("vecnormalize.pkl")
+    if not model.is_file():
+        raise FileNotFoundError(f"no model at {model} (from policy path {str(path)!r}); give a run "
+                                f"folder holding model.zip, or a model/checkpoint .zip")
+    return model, (norm if norm.is_file() else None)
+
+
+def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Policy:
+    """An `SB3Policy` from a run folder or model file (see `resolve_run`)."""
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    model_path, norm_path = resolve_run(path)
+    model = _algo_class(algo).load(model_path, device="cpu")
+    normalizer = None
+    if norm_path is not None:
+        venv = DummyVecEnv([lambda: env if env is not None else gym.make(ENV_ID)])
+        normalizer = VecNormalize.load(str(norm_path), venv)
+    return SB3Policy(model, normalizer, name=f"{algo}={path}")
+
+
+def load_policy(spec: str, env: gym.Env | None = None) -> Any:
+    """The policy named by ``spec`` (see the module docstring), with the SB3 ``predict`` contract
+    on raw observations.
+
+    Args:
+        spec: ``"sign_switching_pid"``, ``"pid"``, ``"pi"``, ``"trim_hold"``, ``"ppo"``, ``"sac"``,
+            ``"ppo=PATH"`` or ``"sac=PATH"``.
+        env: the environment a classical controller takes its nominal model from
+            (``from_env``); default ``gym.make("SupercavDepth-v0")``. Give the scenario's env
+            (its control period and vehicle) when evaluating a scenario.
+    """
+    if not isinstance(spec, str):
+        raise TypeError(f"spec must be a str, got {type(spec).__name__}")
+    name, sep, path = spec.partition("=")
+    name = name.strip().lower()
+    if sep:
+        if name not in ALGOS or not path:
+            raise ValueError(f"spec {spec!r}: a trained run is 'ppo=PATH' or 'sac=PATH'")
+        return load_agent(name, path, env)
+    if name in SHIPPED:
+        folder = AGENTS_DIR / name
+        if not (folder / "model.zip").is_file():
+            raise FileNotFoundError(f"spec {spec!r}: no shipped agent in {folder}; train one with "
+                                    f"`python -m train {name} --out {folder}`")
+        policy = load_agent(name, folder, env)
+        policy.name = name
+        return policy
+    if name in CLASSICAL or name in OPTIMAL:
+        import baselines
+        class_name = {"sign_switching_pid": "SignSwitchingPID", "pid": "PID", "pi": "PI",
+                      "trim_hold": "TrimHold", "lqi": "LQI", "mpc": "LinearMPC"}[name]
+        if not hasattr(baselines, class_name):
+            raise ValueError(f"spec {spec!r}: this version of baselines has no {class_name}")
+        cls = getattr(baselines, class_name)
+        return cls.from_env(env if env is not None else gym.make(ENV_ID))
+    raise ValueError(f"spec must be one of {POLICY_SPECS} or 'ppo=PATH' / 'sac=PATH', got {spec!r}")

@@ -1,0 +1,273 @@
+"""Train PPO or SAC on SupercavDepth-v0 with stable-baselines3 (``python -m train ppo|sac``).
+
+A run folder (``--out``, default ``runs/{algo}``) holds:
+
+=======================  ======================================================================
+``model.zip``            the final model
+``vecnormalize.pkl``     the VecNormalize statistics (observation mean/variance; frozen for
+                         evaluation by `train.load_policy`)
+``config.yml``           the exact configuration: algorithm, hyperparameters (rl-zoo3 format,
+                         after command-line overrides), env kwargs, seed, number of envs, vector
+                         env kind, seed ranges, command line, wall-clock
+``versions.json``        Python and package versions
+``checkpoints/``         CheckpointCallback: ``rl_model_{steps}_steps.zip`` with its
+                         ``rl_model_vecnormalize_{steps}_steps.pkl`` (and, SAC, replay buffer)
+``eval/``                EvalCallback: ``evaluations.npz``, ``best_model.zip``
+``tb/``                  TensorBoard logs (``tensorboard --logdir runs``)
+=======================  ======================================================================
+
+Seeds (disjoint from the benchmark's episode seeds 0..9999, `train.benchmark`): the training envs
+are reset first with seeds ``TRAIN_SEED_BASE + 1000·seed + i`` (env i) and then run on their own
+random streams; the EvalCallback's env with ``EVAL_SEED_BASE + seed``; the model (torch, numpy
+sampling) with ``seed``.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import shlex
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import yaml
+
+from .config import (
+    ALGOS, ENV_ID, build_env_kwargs, load_hyperparams, parse_hyperparams, plain_env_kwargs,
+)
+
+TRAIN_SEED_BASE = 1_000_000
+"""First reset seed of the training envs (env i of run seed s: TRAIN_SEED_BASE + 1000 s + i)."""
+EVAL_SEED_BASE = 900_000
+"""Reset seed of the EvalCallback's env (run seed s: EVAL_SEED_BASE + s)."""
+EVAL_EPISODES = 20
+"""Episodes per EvalCallback evaluation."""
+EVAL_EVERY = 50_000
+"""Timesteps between EvalCallback evaluations (summed over envs)."""
+CHECKPOINT_EVERY = 100_000
+"""Timesteps between checkpoints (summed over envs)."""
+VEC_KINDS = ("dummy", "native")
+VERSIONED_PACKAGES = ("supercav-env", "stable-baselines3", "gymnasium", "torch", "numpy", "scipy")
+
+
+def versions() -> dict[str, str]:
+    """Python and package versions, for the run folder."""
+    out = {"python": platform.python_version()}
+    for name in VERSIONED_PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def _algo_class(algo: str) -> Any:
+    from stable_baselines3 import PPO, SAC
+    return {"ppo": PPO, "sac": SAC}[algo]
+
+
+def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = "dummy") -> Any:
+    """The training VecEnv: ``n_envs`` monitored envs, reset first with seeds seed .. seed+n−1
+    (both kinds give env i the random stream of a single env reset with seed + i).
+
+    ``vec="dummy"``: SB3's DummyVecEnv of ``gym.make`` envs, each in a Monitor.
+    ``vec="native"``: the environment's numpy vector env (``gym.make_vec``) behind
+    ``train.vecenv.GymnasiumVecEnvAdapter``, in a VecMonitor.
+    """
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+
+    kwargs = build_env_kwargs(env_kwargs)
+    if vec == "native":
+        try:
+            from .vecenv import GymnasiumVecEnvAdapter  # type: ignore[import-not-found]
+        except ImportError as exc:
+            raise ValueError(f"vec='native' needs train/vecenv.py (GymnasiumVecEnvAdapter), which "
+                             f"is not available: {exc}; use vec='dummy'") from exc
+        venv = VecMonitor(GymnasiumVecEnvAdapter(gym.make_vec(ENV_ID, num_envs=n_envs, **kwargs)))
+    elif vec == "dummy":
+        venv = DummyVecEnv([lambda: Monitor(gym.make(ENV_ID, **kwargs))] * n_envs)
+    else:
+        raise ValueError(f"vec must be one of {VEC_KINDS}, got {vec!r}")
+    venv.seed(seed)
+    return venv
+
+
+def _run_dir_of(resume: Path) -> Path:
+    """The run folder of a resume path: a run folder, its model.zip, or checkpoints/x.zip."""
+    if resume.is_dir():
+        return resume
+    if resume.parent.name == "checkpoints":
+        return resume.parent.parent
+    return resume.parent
+
+
+def train(
+    algo: str,
+    timesteps: int | None = None,
+    seed: int = 0,
+    n_envs: int | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    out: str | Path | None = None,
+    resume: str | Path | None = None,
+    vec: str = "dummy",
+    hyperparams_file: str | Path | None = None,
+    progress_bar: bool = True,
+    eval_every: int = EVAL_EVERY,
+    checkpoint_every: int = CHECKPOINT_EVERY,
+    verbose: int = 0,
+) -> Path:
+    """Train ``algo`` and write a run folder (see the module docstring); returns its path.
+
+    Args:
+        algo: "ppo" or "sac".
+        timesteps: total environment steps (summed over envs); default the YAML's
+            ``n_timesteps``. When resuming, training continues up to this total.
+        seed: run seed (model, training and evaluation env seeds, see the module docstring).
+        n_envs: number of training envs; default the YAML's ``n_envs``.
+        env_kwargs: plain env kwargs (see `train.config`), merged over the YAML's ``env_kwargs``.
+        out: run folder; default ``runs/{algo}`` (when resuming: the resumed run's folder).
+        resume: a run folder, its model.zip or a checkpoint .zip to continue from; the
+            hyperparameters, env kwargs, seed and n_envs are then those of the resumed run's
+            config (``seed`` and ``n_envs`` given here are ignored). The envs restart from fresh
+            episodes, so a resumed run is not bit-identical to an uninterrupted one. SAC's replay
+            buffer is restored from a checkpoint (CheckpointCallback saves it), not from
+            model.zip.
+        vec: "dummy" (DummyVecEnv) or "native" (the env's numpy vector env, via
+            `train.vecenv.GymnasiumVecEnvAdapter`); "dummy" is used for a single env.
+        hyperparams_file: an rl-zoo3 YAML file; default ``train/hyperparams/{algo}.yml``.
+        progress_bar: SB3's progress bar (tqdm + rich).
+        eval_every, checkpoint_every: timesteps between EvalCallback evaluations / checkpoints.
+        verbose: SB3 verbosity.
+    """
+    import torch
+    from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    if vec not in VEC_KINDS:
+        raise ValueError(f"vec must be one of {VEC_KINDS}, got {vec!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be an int >= 0, got {seed!r}")
+    torch.set_num_threads(1)  # small MLPs: one thread is fastest, and the CPU is shared
+
+    resume_path = Path(resume) if resume is not None else None
+    if resume_path is not None:
+        run_config = yaml.safe_load((_run_dir_of(resume_path) / "config.yml").read_text("utf-8"))
+        if run_config["algo"] != algo:
+            raise ValueError(f"resume {str(resume)!r} is a {run_config['algo']} run, not {algo}")
+        hyperparams = run_config["hyperparams"]
+        env_spec = run_config["env_kwargs"]
+        n_envs = run_config["n_envs"]
+        seed = run_config["seed"]
+    else:
+        hyperparams = load_hyperparams(algo, hyperparams_file)
+        env_spec = {**(hyperparams.get("env_kwargs") or {}), **(env_kwargs or {})}
+        if env_spec:
+            hyperparams["env_kwargs"] = env_spec
+    if timesteps is not None:
+        if isinstance(timesteps, bool) or not isinstance(timesteps, int) or timesteps < 1:
+            raise ValueError(f"timesteps must be an int >= 1, got {timesteps!r}")
+        hyperparams["n_timesteps"] = int(timesteps)
+    if n_envs is not None:
+        if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
+            raise ValueError(f"n_envs must be an int >= 1, got {n_envs!r}")
+        hyperparams["n_envs"] = int(n_envs)
+    cfg = parse_hyperparams(hyperparams)
+    n_envs = cfg.n_envs
+    vec_used = vec if n_envs > 1 else "dummy"
+    env_spec = plain_env_kwargs(build_env_kwargs(env_spec))  # validated, canonical
+
+    if out is not None:
+        run_dir = Path(out)
+    elif resume_path is not None:
+        run_dir = _run_dir_of(resume_path)
+    else:
+        run_dir = Path("runs") / algo
+    run_dir.mkdir(parents=True, exist_ok=True)
+
+    train_seed = TRAIN_SEED_BASE + 1000 * seed
+    venv = make_vec_env(n_envs, env_spec, train_seed, vec_used)
+    eval_env = make_vec_env(1, env_spec, EVAL_SEED_BASE + seed, "dummy")
+    if cfg.normalize is not None:
+        if resume_path is not None:
+            from .policies import resolve_run
+            _, norm_path = resolve_run(resume_path)
+            if norm_path is None:
+                raise FileNotFoundError(f"resume {str(resume)!r}: no VecNormalize statistics "
+                                        f"beside the model")
+            venv = VecNormalize.load(str(norm_path), venv)
+            venv.training = True
+        else:
+            venv = VecNormalize(venv, **cfg.normalize)
+        eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
+                                **{k: v for k, v in cfg.normalize.items()
+                                   if k not in ("norm_reward", "training")})
+
+    cls = _algo_class(algo)
+    tb_dir = str(run_dir / "tb")
+    if resume_path is not None:
+        from .policies import resolve_run
+        model_path, _ = resolve_run(resume_path)
+        model = cls.load(model_path, env=venv, device="cpu", tensorboard_log=tb_dir,
+                         verbose=verbose)
+        buffer = model_path.with_name(model_path.name.replace("_steps.zip", "_steps.pkl")
+                                      .replace("rl_model_", "rl_model_replay_buffer_"))
+        if algo == "sac" and buffer.is_file() and buffer != model_path:
+            model.load_replay_buffer(buffer)
+    else:
+        model = cls(cfg.policy, venv, seed=seed, device="cpu", tensorboard_log=tb_dir,
+                    verbose=verbose, **cfg.algo_kwargs)
+    done = int(model.num_timesteps)
+    remaining = cfg.n_timesteps - done
+    if remaining <= 0:
+        raise ValueError(f"timesteps ({cfg.n_timesteps}) must exceed the {done} steps the resumed "
+                         f"model has already run")
+
+    callbacks = [
+        EvalCallback(eval_env, n_eval_episodes=EVAL_EPISODES,
+                     eval_freq=max(eval_every // n_envs, 1), log_path=str(run_dir / "eval"),
+                     best_model_save_path=str(run_dir / "eval"), deterministic=True,
+                     verbose=verbose),
+        CheckpointCallback(save_freq=max(checkpoint_every // n_envs, 1),
+                           save_path=str(run_dir / "checkpoints"), name_prefix="rl_model",
+                           save_vecnormalize=True, save_replay_buffer=(algo == "sac")),
+    ]
+    start = time.perf_counter()
+    model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=progress_bar,
+                tb_log_name=algo, reset_num_timesteps=(resume_path is None))
+    wall = time.perf_counter() - start
+
+    model.save(run_dir / "model.zip")
+    if cfg.normalize is not None:
+        venv.save(str(run_dir / "vecnormalize.pkl"))
+    config = {
+        "algo": algo,
+        "env_id": ENV_ID,
+        "seed": seed,
+        "n_envs": n_envs,
+        "vec": vec_used,
+        "total_timesteps": int(model.num_timesteps),
+        "env_kwargs": env_spec,
+        "hyperparams": {k: v for k, v in hyperparams.items()},
+        "seeds": {
+            "model": seed,
+            "train_envs_first_reset": f"{train_seed}..{train_seed + n_envs - 1}",
+            "eval_callback_env": EVAL_SEED_BASE + seed,
+        },
+        "resumed_from": str(resume) if resume is not None else None,
+        "resumed_at_timesteps": done if resume is not None else None,
+        "command": shlex.join([Path(sys.executable).name, "-m", "train", *sys.argv[1:]])
+        if Path(sys.argv[0]).parent.name == "train" else None,
+        "wall_clock_s": round(wall, 1),
+    }
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False), "utf-8")
+    (run_dir / "versions.json").write_text(json.dumps(versions(), indent=2) + "\n", "utf-8")
+    venv.close()
+    eval_env.close()
+    return run_dir
