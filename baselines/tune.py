@@ -137,14 +137,10 @@ def pi_stability_scan(model: NominalModel, n: int = 41) -> dict[str, float]:
             "growth_rate_per_s": math.log(best[0]) / dt}
 
 
-def tune(verbose: bool = True) -> dict[str, Any]:
-    """Run the whole search; returns the table that `main` writes to ``gains.json``."""
-    t0 = time.perf_counter()
-    env = gym.make("SupercavDepth-v0")
-    model = NominalModel.from_env(env)
-    table: dict[str, Any] = {}
-    common = {
-        "command": "python -m baselines.tune",
+def provenance(command: str) -> dict[str, str]:
+    """The provenance fields every tuned default records (command, date, task, seeds, objective)."""
+    return {
+        "command": command,
         "date": datetime.date.today().isoformat(),
         "task": "SupercavDepth-v0 defaults (20 ms, 4 s, random start about trim)",
         "train_seeds": f"{TRAIN_SEEDS[0]}..{TRAIN_SEEDS[-1]}",
@@ -152,6 +148,15 @@ def tune(verbose: bool = True) -> dict[str, Any]:
         "objective": (f"mean RMS depth error (m) on the training seeds; feasible only with no "
                       f"alpha-limit termination and worst |alpha| <= {ALPHA_MARGIN} alpha_S"),
     }
+
+
+def tune(verbose: bool = True) -> dict[str, Any]:
+    """Run the whole search; returns the table that `main` writes to ``gains.json``."""
+    t0 = time.perf_counter()
+    env = gym.make("SupercavDepth-v0")
+    model = NominalModel.from_env(env)
+    table: dict[str, Any] = {}
+    common = provenance("python -m baselines.tune")
 
     # --- PID (28) ---------------------------------------------------------------------------
     t = time.perf_counter()

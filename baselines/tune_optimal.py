@@ -22,7 +22,6 @@ its `evaluate` and `search`), on the three Bryson scales of `baselines.lqi.lq_we
 from __future__ import annotations
 
 import argparse
-import datetime
 import functools
 import json
 import sys
@@ -36,7 +35,7 @@ import numpy as np
 import supercav_env  # noqa: F401  (registers the environment)
 
 from .controllers import NominalModel
-from .tune import ALPHA_MARGIN, TEST_SEEDS, TRAIN_SEEDS, evaluate, search
+from .tune import TEST_SEEDS, TRAIN_SEEDS, evaluate, provenance, search
 
 WEIGHTS_FILE = Path(__file__).with_name("optimal_weights.json")
 LQI_AXES = {
@@ -111,15 +110,7 @@ def tune(verbose: bool = True) -> dict[str, Any]:
     t0 = time.perf_counter()
     env = gym.make("SupercavDepth-v0")
     model = NominalModel.from_env(env)
-    common = {
-        "command": "python -m baselines.tune_optimal",
-        "date": datetime.date.today().isoformat(),
-        "task": "SupercavDepth-v0 defaults (20 ms, 4 s, random start about trim)",
-        "train_seeds": f"{TRAIN_SEEDS[0]}..{TRAIN_SEEDS[-1]}",
-        "test_seeds": f"{TEST_SEEDS[0]}..{TEST_SEEDS[-1]}",
-        "objective": (f"mean RMS depth error (m) on the training seeds; feasible only with no "
-                      f"alpha-limit termination and worst |alpha| <= {ALPHA_MARGIN} alpha_S"),
-    }
+    common = provenance("python -m baselines.tune_optimal")
     table: dict[str, Any] = {}
 
     t = time.perf_counter()

@@ -23,7 +23,6 @@ import tracemalloc
 from collections.abc import Callable
 
 import gymnasium as gym
-import numpy as np
 
 import supercav_env  # noqa: F401  (registers the id)
 

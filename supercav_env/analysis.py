@@ -574,7 +574,7 @@ def write_figures(out: str | Path, params: VehicleParams | None = None) -> list[
     # Fig. 3: rudder→α step; below, the relay reversal 2Δk of (30) from α_0 − k_kα Δk.
     g_a = tfs["rudder->alpha"]
     info = alpha_step_info(p)
-    k_ka, phi = info["StaticGain"], info["Overshoot"] / 100
+    k_ka = info["StaticGain"]
     t = np.linspace(0.0, 1.0, 10001)
     resp = control.step_response(g_a, timepts=t)
     a0, _ = dynamics.trim(p)

@@ -7,7 +7,6 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3 import PPO
-from stable_baselines3.common.env_checker import check_env  # noqa: F401
 from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
 import supercav_env  # noqa: F401
