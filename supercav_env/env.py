@@ -90,7 +90,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     angle of attack must stay within ±α_S (1.5°): beyond it the fins leave the flow and the
     vehicle turns statically unstable (eq. 12). The task: hold 2 m depth for the paper's 4 s.
 
-    The physics is in `supercav_env.dynamics` (SI units) and `shared/design/model.md`.
+    The physics is in `supercav_env.dynamics` (SI units) and `docs/model.md`.
 
     ## Action Space
 
@@ -200,8 +200,17 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Vectorized environment
 
-    The physics core is batched (`supercav_env.dynamics.Plant.step` on (7, N) arrays); use
-    `gym.make_vec("SupercavDepth-v0", num_envs=N, vectorization_mode="sync")` for now.
+    `gym.make_vec("SupercavDepth-v0", num_envs=N)` returns the native
+    `supercav_env.SupercavDepthVectorEnv`: the same physics core batched over a (7, N) state,
+    next-step autoreset, the same arguments and (batched) infos, per-vehicle seeding that
+    reproduces N single envs seeded s + i. `vectorization_mode="sync"` or `"async"` also work.
+
+    ```python
+    >>> envs = gym.make_vec("SupercavDepth-v0", num_envs=4)
+    >>> envs.reset(seed=0)[0].shape
+    (4, 7)
+
+    ```
 
     ## Version History
 
