@@ -4,12 +4,9 @@ Two runners, one result type:
 
 * `run_episodes`: N gymnasium environments (``gym.make`` or any factory) stepped in lockstep, one
   batched ``predict`` per control instant. The reference: it is the environment itself.
-* `simulate`: the same loop on the environment's own batched core (``env.unwrapped.plant`` and
-  ``env.unwrapped.task``, the code ``SupercavDepthEnv.step`` calls), one (7, N) state for all
-  episodes, so that many gain sets times many seeds run at once (the tuner's use). Start states
-  come from ``env.reset(seed=...)`` itself. It repeats the environment's step (clip, command,
-  plant step, error integral, termination) but not the reward; tests check that both runners
-  agree.
+* `simulate`: the same episodes in one native vector env (``SupercavDepthVectorEnv``, the same
+  physics core batched over a (7, N) state), so that many gain sets times many seeds run at once
+  (the tuner's use); tests check that both runners agree.
 
 Metrics (per episode, `Rollout.metrics`):
 
@@ -26,13 +23,13 @@ Metrics (per episode, `Rollout.metrics`):
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
+from collections.abc import Iterator
 from typing import Any, Callable, Sequence
 
 import gymnasium as gym
 import numpy as np
 
-from supercav_env.dynamics import ALPHA, Y
-from supercav_env.task import TERMINATION_CAUSES
 
 
 @dataclass(frozen=True)
@@ -119,6 +116,41 @@ def _seeds(seeds: Sequence[int] | int) -> list[int]:
     return [int(s) for s in seeds]
 
 
+def lockstep(
+    policy: Any,
+    envs: Sequence[gym.Env],
+    seeds: Sequence[int],
+    options: dict[str, Any] | None = None,
+    deterministic: bool = True,
+) -> Iterator[tuple[int, int, float, float, dict[str, Any]]]:
+    """Step one episode per env in lockstep, one batched ``policy.predict`` per control instant
+    (its state passed back, ``episode_start`` true at the first instant), until every episode
+    ended. Yields ``(k, i, action, reward, info)``: k = −1 with the reset info (action and reward
+    NaN), then k = 0, 1, ... for each step of episode i while it runs. The one episode loop of
+    the project: `run_episodes` and ``train.evaluation.run_trajectories`` both consume it."""
+    n = len(envs)
+    obs = []
+    for i, (env, seed) in enumerate(zip(envs, seeds)):
+        o, info = env.reset(seed=seed, options=options)
+        obs.append(o)
+        yield -1, i, math.nan, math.nan, info
+    obs_batch = np.stack(obs)
+    active = np.ones(n, dtype=bool)
+    state, start = None, np.ones(n, dtype=bool)
+    k = 0
+    while active.any():
+        actions, state = policy.predict(obs_batch, state=state, episode_start=start,
+                                        deterministic=deterministic)
+        actions = np.asarray(actions, dtype=np.float32).reshape(n, 1)
+        start = np.zeros(n, dtype=bool)
+        for i in np.flatnonzero(active):
+            o, reward, terminated, truncated, info = envs[i].step(actions[i])
+            obs_batch[i] = o
+            active[i] = not (terminated or truncated)
+            yield k, i, float(actions[i, 0]), float(reward), info
+        k += 1
+
+
 def run_episodes(
     controller: Any,
     seeds: Sequence[int] | int,
@@ -126,8 +158,7 @@ def run_episodes(
     options: dict[str, Any] | None = None,
 ) -> Rollout:
     """Run one episode per seed of ``make_env()`` (default ``gym.make("SupercavDepth-v0")``) in
-    lockstep, with one batched ``controller.predict`` per control instant (state passed back,
-    ``episode_start`` true at the first instant).
+    lockstep (`lockstep`), deterministic actions.
 
     Args:
         controller: anything with the stable-baselines3 ``predict`` contract.
@@ -140,34 +171,20 @@ def run_episodes(
         make_env = lambda: gym.make("SupercavDepth-v0")  # noqa: E731
     envs = [make_env() for _ in seeds]
     base = envs[0].unwrapped
-    n_steps = base.task.n_steps
-    rec = _Recorder(n_steps, len(envs))
-    obs = []
-    for i, (env, seed) in enumerate(zip(envs, seeds)):
-        o, info = env.reset(seed=seed, options=options)
-        obs.append(o)
-        rec.depth_error[0, i], rec.alpha[0, i] = info["depth_error"], info["alpha"]
-    obs_batch = np.stack(obs)
-    active = np.ones(len(envs), dtype=bool)
-    state, start = None, np.ones(len(envs), dtype=bool)
-    for k in range(n_steps):
-        actions, state = controller.predict(obs_batch, state=state, episode_start=start,
-                                            deterministic=True)
-        start = np.zeros(len(envs), dtype=bool)
-        for i in np.flatnonzero(active):
-            o, _, terminated, truncated, info = envs[i].step(actions[i])
-            obs_batch[i] = o
-            rec.action[k, i] = float(actions[i, 0])
+    rec = _Recorder(base.task.n_steps, len(envs))
+    try:
+        for k, i, action, _, info in lockstep(controller, envs, seeds, options):
             rec.depth_error[k + 1, i], rec.alpha[k + 1, i] = info["depth_error"], info["alpha"]
+            if k < 0:
+                continue
+            rec.action[k, i] = action
             rec.alpha_peak[k, i] = info["alpha_peak"]
-            if terminated or truncated:
-                active[i] = False
+            if info["termination"] is not None or k + 1 >= base.task.n_steps:
                 rec.length[i] = k + 1
                 rec.termination[i] = info["termination"]
-        if not active.any():
-            break
-    for env in envs:
-        env.close()
+    finally:
+        for env in envs:
+            env.close()
     return rec.done(base.params, base.control_period)
 
 
@@ -178,50 +195,42 @@ def simulate(
     options: dict[str, Any] | None = None,
     repeat: int = 1,
 ) -> Rollout:
-    """The episodes of `run_episodes` on the environment's batched core, all at once.
+    """The episodes of `run_episodes`, all at once in the native vector env built like ``env``
+    (``gym.make_vec`` of its id and kwargs: the same physics core, batched).
 
     Column j of the batch is seed ``seeds[j % len(seeds)]``; ``repeat`` tiles the seeds so that a
     controller with (repeat · len(seeds),) array gains runs every gain set on every seed (gain set
-    j // len(seeds)). ``env`` is reset once per seed to draw the start states (and left in the
-    last one). Observation noise is not supported (it is drawn inside ``env.step``).
+    j // len(seeds)). Each column is recorded until its first episode ends.
     """
-    base = env.unwrapped
-    if base.observation_noise:
-        raise ValueError("simulate does not support observation_noise > 0; use run_episodes")
-    seeds = _seeds(seeds)
-    task, plant = base.task, base.plant
-    columns = []
-    for seed in seeds:
-        base.reset(seed=seed, options=options)
-        columns.append(base.state)
-    state = np.tile(np.stack(columns, axis=1), (1, repeat))
-    n = state.shape[1]
-    rec = _Recorder(task.n_steps, n)
-    rec.depth_error[0] = -state[Y] - task.target_depth
-    rec.alpha[0] = state[ALPHA]
-    integral = np.zeros(n)
+    if env.spec is None:
+        raise ValueError("simulate needs an env made by gym.make (it rebuilds it as a vector env)")
+    seeds = _seeds(seeds) * repeat
+    n = len(seeds)
+    venv = gym.make_vec(env.spec.id, num_envs=n, vectorization_mode="vector_entry_point",
+                        **env.spec.kwargs)
+    base = venv.unwrapped
+    n_steps = base.task.n_steps
+    rec = _Recorder(n_steps, n)
+    obs, info = venv.reset(seed=seeds, options=options)
+    rec.depth_error[0], rec.alpha[0] = info["depth_error"], info["alpha"]
     active = np.ones(n, dtype=bool)
     ctrl_state, start = None, np.ones(n, dtype=bool)
-    for k in range(task.n_steps):
-        obs = task.observe(state, integral).astype(np.float32)
+    for k in range(n_steps):
         actions, ctrl_state = controller.predict(obs, state=ctrl_state, episode_start=start,
                                                  deterministic=True)
         start = np.zeros(n, dtype=bool)
-        a = np.clip(np.asarray(actions, dtype=np.float64)[:, 0], -1.0, 1.0)
-        new, peak = plant.step(state, task.command(a), np.full(n, k * task.control_period))
-        new_integral = task.integrate_error(integral, new)
-        cause = task.termination(new, peak)
+        obs, _, terminated, truncated, info = venv.step(np.asarray(actions, dtype=np.float32))
         idx = np.flatnonzero(active)
-        state[:, idx], integral[idx] = new[:, idx], new_integral[idx]
-        rec.action[k, idx] = a[idx]
-        rec.alpha_peak[k, idx] = peak[idx]
-        rec.depth_error[k + 1, idx] = -new[Y, idx] - task.target_depth
-        rec.alpha[k + 1, idx] = new[ALPHA, idx]
-        ended = active & ((cause >= 0) | (k + 1 >= task.n_steps))
+        rec.action[k, idx] = np.asarray(actions, dtype=np.float64)[idx, 0]
+        rec.alpha_peak[k, idx] = info["alpha_peak"][idx]
+        rec.depth_error[k + 1, idx] = info["depth_error"][idx]
+        rec.alpha[k + 1, idx] = info["alpha"][idx]
+        ended = active & (terminated | truncated)
         for i in np.flatnonzero(ended):
             rec.length[i] = k + 1
-            rec.termination[i] = TERMINATION_CAUSES[cause[i]] if cause[i] >= 0 else None
+            rec.termination[i] = info["termination"][i]
         active &= ~ended
         if not active.any():
             break
+    venv.close()
     return rec.done(base.params, base.control_period)

@@ -13,7 +13,7 @@ Method (deterministic, no random search):
 * Search: a log-spaced grid about the linear design of model.md §5 (k_P = 7.2955e-3 rad/m,
   T_D = 9.1194e-3 rad·s/m, 1/T_I = 1.4591e-3 rad/(m·s)), then a second, finer grid about the
   best point (``REFINE`` factor per axis). Every gain set of a grid runs on every training seed
-  at once (`baselines.rollout.simulate`, the environment's own batched core).
+  at once (`baselines.rollout.simulate`, the native vector env on the same core).
   - `PID`: k_P, T_D, 1/T_I.
   - `SignSwitchingPID`: Δk on a grid up to the bound (30); only the direction of (k_P, T_D, 1/T_I)
     matters inside sgn, so k_P is fixed at the linear design's value and T_D (of θ, rad/rad) and

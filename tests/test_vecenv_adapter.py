@@ -48,9 +48,10 @@ def test_adapter_equals_dummy_vec_env_across_episode_ends(kwargs) -> None:
 def test_adapter_runs_ppo_with_vec_monitor() -> None:
     venv = VecMonitor(GymnasiumVecEnvAdapter(gym.make_vec("SupercavDepth-v0", num_envs=4)))
     model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
-    model.learn(512)
-    assert model.num_timesteps >= 512
-    assert len(model.ep_info_buffer) == 0 or "r" in model.ep_info_buffer[0]
+    model.learn(1024)  # 256 steps per env: every env finishes at least one 200-step episode
+    assert model.num_timesteps >= 1024
+    assert len(model.ep_info_buffer) >= 4
+    assert all(1 <= ep["l"] <= 200 and np.isfinite(ep["r"]) for ep in model.ep_info_buffer)
 
 
 def test_adapter_refuses_same_step_autoreset() -> None:

@@ -43,7 +43,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.rollout import switches
+from baselines.rollout import lockstep, switches
 
 ENV_ID = "SupercavDepth-v0"
 
@@ -137,37 +137,19 @@ def run_trajectories(
     length = np.zeros(n, dtype=int)
     termination: list[str | None] = [None] * n
 
-    def record(k: int, i: int, info: dict[str, Any]) -> None:
-        for name in ("depth_error", "alpha", "theta", "rudder", "rudder_command"):
-            rec[name][k, i] = info[name]
-
-    obs = []
-    for i, (env, s) in enumerate(zip(envs, seeds)):
-        o, info = env.reset(seed=s)
-        obs.append(o)
-        record(0, i, info)
-    obs_batch = np.stack(obs)
-    active = np.ones(n, dtype=bool)
-    state, start = None, np.ones(n, dtype=bool)
     try:
-        for k in range(n_steps):
-            actions, state = policy.predict(obs_batch, state=state, episode_start=start,
-                                            deterministic=deterministic)
-            actions = np.asarray(actions, dtype=np.float32).reshape(n, 1)
-            start = np.zeros(n, dtype=bool)
-            for i in np.flatnonzero(active):
-                o, reward, terminated, truncated, info = envs[i].step(actions[i])
-                obs_batch[i] = o
-                record(k + 1, i, info)
-                rec["action"][k, i] = min(max(float(actions[i, 0]), -1.0), 1.0)
-                rec["alpha_peak"][k, i] = info["alpha_peak"]
-                rec["reward"][k, i] = reward
-                if terminated or truncated:
-                    active[i] = False
-                    length[i] = k + 1
-                    termination[i] = info["termination"]
-            if not active.any():
-                break
+        for k, i, action, reward, info in lockstep(policy, envs, seeds,
+                                                   deterministic=deterministic):
+            for name in ("depth_error", "alpha", "theta", "rudder", "rudder_command"):
+                rec[name][k + 1, i] = info[name]
+            if k < 0:
+                continue
+            rec["action"][k, i] = min(max(action, -1.0), 1.0)
+            rec["alpha_peak"][k, i] = info["alpha_peak"]
+            rec["reward"][k, i] = reward
+            if info["termination"] is not None or k + 1 >= n_steps:
+                length[i] = k + 1
+                termination[i] = info["termination"]
     finally:
         for env in envs:
             env.close()
