@@ -24,6 +24,10 @@ configuration. Where α leaves ±α_S the plant is still linear in each regime o
 step is taken in 1 ms sub-steps, each exact in the regime that holds at its start ("switched").
 A rate-limited servo, a ramp segment ending inside the step or a varying speed take classical
 RK4 with sub-steps of at most 1 ms, the servo and the weight from their exact solutions.
+
+The linear and switched paths run as compiled loops (numba, ``_step_kernel``; ``_physics_one`` is
+the same code for one vehicle, the single env's path), the same expressions in the same order
+for a vehicle alone or in a batch, so a vehicle gets the same bits either way.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ import math
 from dataclasses import dataclass
 from typing import Union
 
+import numba
 import numpy as np
 import scipy.linalg
 
@@ -238,6 +243,132 @@ def _step_matrices(params: VehicleParams, control_period: float
     return (*out, n_sub)
 
 
+# --- compiled kernels of the linear and switched paths (numba; one implementation for the single
+# env, the vector env and Plant.step) -------------------------------------------------------------
+@numba.njit(cache=True, inline="always")
+def _row_times(z: np.ndarray, E: np.ndarray, out: np.ndarray) -> None:
+    """out = z @ E for z (8,) and E (8, 8)."""
+    for j in range(8):
+        acc = 0.0
+        for k in range(8):
+            acc += z[k] * E[k, j]
+        out[j] = acc
+
+
+@numba.njit(cache=True)
+def _switched_substeps(z: np.ndarray, E_s: np.ndarray, E_b: np.ndarray, n_sub: int,
+                       limit: float, work: np.ndarray) -> float:
+    """One period of the switched path for one vehicle: z (8,) is advanced in place through
+    n_sub sub-steps, each exact in the regime of eq. (12) that holds at its start; a sub-step in
+    which |α| crosses α_S blends the two regimes' maps by the fraction of it spent in each (the
+    crossing located by linear interpolation of |α|). Returns the largest |α| seen."""
+    peak = abs(z[ALPHA])
+    zs, zo = work[0], work[1]
+    for _ in range(n_sub):
+        a0 = abs(z[ALPHA])
+        beyond = a0 > limit
+        _row_times(z, E_b if beyond else E_s, zs)
+        a1 = abs(zs[ALPHA])
+        if beyond != (a1 > limit):
+            stay = min(max((limit - a0) / (a1 - a0), 0.0), 1.0)
+            _row_times(z, E_s if beyond else E_b, zo)
+            for j in range(8):
+                zs[j] = stay * zs[j] + (1.0 - stay) * zo[j]
+        for j in range(8):
+            z[j] = zs[j]
+        peak = max(peak, abs(z[ALPHA]))
+    return peak
+
+
+_BLOCK = 256
+"""Vehicles per block of the compiled linear step (its 8 input rows stay in L1)."""
+
+
+@numba.njit(cache=True)
+def _step_kernel(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: np.ndarray,
+                 E_s: np.ndarray, E_b: np.ndarray, limit: float, mode: int, hold: np.ndarray,
+                 new: np.ndarray, peak: np.ndarray) -> None:
+    """Advance each vehicle (column of ``state``) one period into ``new``; its peak |α| into
+    ``peak``. mode 0: the exact linear map only; 1: the linear map, then the switched path where
+    a 1 ms α sample left ±α_S; 2: the switched path for every vehicle. ``hold`` (N,) or empty:
+    vehicles left as they are (peak = |α|).
+
+    The linear map runs over blocks of vehicles, one column of P at a time, each element summed
+    in the same order whatever N is (a vehicle alone and in a batch get the same bits)."""
+    n = state.shape[1]
+    m = PT.shape[1]
+    n_sub = m - 6
+    al, v = state[ALPHA], state[SPEED]
+    Z = np.empty((8, _BLOCK))  # the block's inputs z = [y, θ, α, ω, k, G, k_c, k_G]
+    out = np.empty(_BLOCK)
+    z = np.empty(8)
+    work = np.empty((2, 8))
+    held = hold.shape[0] > 0
+    for i0 in range(0, n, _BLOCK):
+        nb = min(_BLOCK, n - i0)
+        if mode != 2:
+            for r in range(6):
+                Z[r, :nb] = state[r, i0:i0 + nb]
+            Z[6, :nb] = command[i0:i0 + nb]
+            Z[7, :nb] = rate[i0:i0 + nb]
+            pk = peak[i0:i0 + nb]
+            for i in range(nb):
+                pk[i] = abs(Z[ALPHA, i])
+            for j in range(m):
+                p0, p1, p2, p3 = PT[0, j], PT[1, j], PT[2, j], PT[3, j]
+                p4, p5, p6, p7 = PT[4, j], PT[5, j], PT[6, j], PT[7, j]
+                for i in range(nb):
+                    out[i] = (Z[0, i] * p0 + Z[1, i] * p1 + Z[2, i] * p2 + Z[3, i] * p3
+                              + Z[4, i] * p4 + Z[5, i] * p5 + Z[6, i] * p6 + Z[7, i] * p7)
+                if j < 6:
+                    new[j, i0:i0 + nb] = out[:nb]
+                else:
+                    for i in range(nb):
+                        pk[i] = max(pk[i], abs(out[i]))
+        for i in range(i0, i0 + nb):
+            new[6, i] = v[i]
+            if held and hold[i]:
+                for r in range(7):
+                    new[r, i] = state[r, i]
+                peak[i] = abs(al[i])
+            elif mode == 2 or (mode == 1 and peak[i] > limit):
+                for r in range(6):
+                    z[r] = state[r, i]
+                z[6] = command[i]
+                z[7] = rate[i]
+                peak[i] = _switched_substeps(z, E_s, E_b, n_sub, limit, work)
+                for r in range(6):
+                    new[r, i] = z[r]
+
+
+@numba.njit(cache=True)
+def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray, E_s: np.ndarray,
+                 E_b: np.ndarray, limit: float) -> float:
+    """``_step_kernel`` (mode 1) for one vehicle whose state is w[0:7], updated in place; the
+    same expressions in the same order, so the same bits. Returns the peak |α|."""
+    m = PT.shape[1]
+    y, th, al, om, k, g = w[0], w[1], w[2], w[3], w[4], w[5]
+    new = np.empty(8)
+    peak = abs(al)
+    for j in range(m):
+        a = (y * PT[0, j] + th * PT[1, j] + al * PT[2, j] + om * PT[3, j] + k * PT[4, j]
+             + g * PT[5, j] + command * PT[6, j] + rate * PT[7, j])
+        if j < 6:
+            new[j] = a
+        elif abs(a) > peak:
+            peak = abs(a)
+    if peak > limit:
+        new[0], new[1], new[2], new[3], new[4], new[5] = y, th, al, om, k, g
+        new[6], new[7] = command, rate
+        peak = _switched_substeps(new, E_s, E_b, m - 6, limit, np.empty((2, 8)))
+    for j in range(6):
+        w[j] = new[j]
+    return peak
+
+
+_NO_HOLD = np.zeros(0, dtype=np.bool_)
+
+
 class Plant:
     """Discrete-time plant for one configuration: ``params`` and the control period (s).
 
@@ -285,7 +416,8 @@ class Plant:
         return state
 
     def step(
-        self, state: np.ndarray, command: np.ndarray, time: np.ndarray, *, method: str = "auto"
+        self, state: np.ndarray, command: np.ndarray, time: np.ndarray, *, method: str = "auto",
+        hold: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Advance one control period.
 
@@ -298,6 +430,7 @@ class Plant:
                 sub-steps, each exact in the regime of eq. (12) that holds at its start); "rk4"
                 for a rate-limited servo or a weight-ramp segment ending inside the step.
                 Naming a method forces it (tests compare them).
+            hold: optional (N,) bool: vehicles left as they are (a vector env's autoreset).
 
         Returns:
             (new_state, alpha_peak): the (N_STATE, N) state one period later and the largest
@@ -305,90 +438,29 @@ class Plant:
         """
         if method not in ("auto", "exact", "switched", "rk4"):
             raise ValueError(f"method must be 'auto', 'exact', 'switched' or 'rk4', got {method!r}")
-        p = self.params
         time = np.broadcast_to(time, command.shape)
-        rate = self.ramp.rate(time)
         if method == "rk4" or not self._exact_ok:
-            return self._rk4(state, command, time)
-        if method == "switched":
-            return self._switched(state, command, rate)
-        z = np.vstack((state[:6], command[None, :], rate[None, :]))
-        # (N, 8) @ (8, 6 + n_sub): the layout BLAS handles fastest for a small inner size
-        out = z.T @ self._PT
-        new = np.empty_like(state)
-        new[:6] = out[:, :6].T
-        new[SPEED] = state[SPEED]
-        samples = out[:, 6:].T.copy()  # (n_sub, N): reductions run fastest along axis 0
-        np.abs(samples, out=samples)
-        peak = np.maximum(samples.max(axis=0), np.abs(state[ALPHA]))
-        if method == "exact":
+            new, peak = self._rk4(state, command, time)
+            if hold is not None and hold.any():
+                new[:, hold], peak[hold] = state[:, hold], np.abs(state[ALPHA, hold])
             return new, peak
-        rk = np.zeros(command.shape, dtype=bool)
-        for end in self.ramp.finite_ends:
-            rk |= (time < end) & (end < time + self.control_period)
-        switched = (peak > p.alpha_limit) & ~rk
-        for mask, path in ((switched, self._switched), (rk, self._rk4)):
-            if mask.any():
-                idx = np.flatnonzero(mask)
-                extra = rate[idx] if path == self._switched else time[idx]
-                new[:, idx], peak[idx] = path(state[:, idx], command[idx], extra)
-        return new, peak
-
-    def step_one(self, state: list[float], command: float, time: float
-                 ) -> tuple[list[float], float]:
-        """``step`` for one vehicle, on Python floats: the single environment's fast path.
-
-        ``state`` is a list of N_STATE floats, ``command`` k_c (rad), ``time`` (s); returns the new
-        state as a list and the peak |α| (rad). Same matrices and regime test as ``step`` (tests
-        prove the two equal).
-        """
-        z = state[:6]
-        z.append(command)
-        z.append(self.ramp.rate_one(time))
-        out = np.array(z).dot(self._PT).tolist()  # ndarray.dot: the least call overhead
-        samples = sorted(out[6:])
-        peak = max(samples[-1], -samples[0], abs(state[ALPHA]))
-        linear = self._exact_ok and peak <= self._alpha_limit
-        if linear:
-            for end in self.ramp.finite_ends_list:
-                if time < end < time + self.control_period:
-                    linear = False
-        if not linear:
-            new, peaks = self.step(np.array(state)[:, None], np.array([command]),
-                                   np.array([time]))
-            return new[:, 0].tolist(), float(peaks[0])
-        del out[6:]
-        out.append(state[SPEED])
-        return out, peak
-
-    # --- the nonlinear path --------------------------------------------------------------------
-    def _switched(self, state: np.ndarray, command: np.ndarray, rate: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray]:
-        """One period in 1 ms sub-steps, each exact in a regime of eq. (12) (|α| ≤ α_S: M^α_s;
-        beyond: M^α_b); eqs. (3)-(7) are linear in each. A sub-step in which |α| crosses α_S
-        blends the two regimes' maps by the fraction of the sub-step spent in each (the crossing
-        located by linear interpolation of |α|), which is exact to first order in the sub-step:
-        the switching error is O(h²) per crossing."""
-        z = np.vstack((state[:6], command[None, :], rate[None, :])).T.copy()  # (M, 8)
-        limit = self.params.alpha_limit
-        peak = np.abs(z[:, ALPHA])
-        for _ in range(self._n_sub):
-            a0 = np.abs(z[:, ALPHA])
-            beyond = a0 > limit
-            z_s, z_b = z @ self._E_s, z @ self._E_b
-            z_next = np.where(beyond[:, None], z_b, z_s)
-            a1 = np.abs(z_next[:, ALPHA])
-            crossing = beyond != (a1 > limit)
-            if crossing.any():
-                i = np.flatnonzero(crossing)
-                stay = np.clip((limit - a0[i]) / (a1[i] - a0[i]), 0.0, 1.0)[:, None]
-                other = np.where(beyond[i, None], z_s[i], z_b[i])
-                z_next[i] = stay * z_next[i] + (1.0 - stay) * other
-            z = z_next
-            np.maximum(peak, np.abs(z[:, ALPHA]), out=peak)
+        rate = self.ramp.rate(time)
+        rk = None
+        if method == "auto" and self.ramp.finite_ends.size:
+            rk = np.zeros(command.shape, dtype=bool)
+            for end in self.ramp.finite_ends:
+                rk |= (time < end) & (end < time + self.control_period)
+            if hold is not None:
+                rk &= ~hold
         new = np.empty_like(state)
-        new[:6] = z[:, :6].T
-        new[SPEED] = state[SPEED]
+        peak = np.empty(command.shape)
+        mode = {"exact": 0, "auto": 1, "switched": 2}[method]
+        _step_kernel(state, np.ascontiguousarray(command, dtype=float), rate, self._PT,
+                     self._E_s, self._E_b, self.params.alpha_limit, mode,
+                     _NO_HOLD if hold is None else hold, new, peak)
+        if rk is not None and rk.any():
+            idx = np.flatnonzero(rk)
+            new[:, idx], peak[idx] = self._rk4(state[:, idx], command[idx], time[idx])
         return new, peak
 
     def _servo(self, k0: np.ndarray, kc: np.ndarray, s: np.ndarray) -> np.ndarray:

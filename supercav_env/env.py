@@ -12,12 +12,16 @@ import numpy as np
 from gymnasium import spaces
 
 from . import dynamics
-from .dynamics import Y, Plant
+from .dynamics import N_STATE, Plant
 from .params import (
     CONTROL_PERIOD, EPISODE_TIME, OBSERVATION_BOUND, PAPER_CONTROL_PERIOD, TARGET_DEPTH,
     RandomizationRanges, RewardWeights, StartDistribution, VehicleParams, rocket_weight_rate,
 )
-from .task import OBSERVATION_NAMES, TERMINATION_CAUSES, Task, steps_for
+from .task import (
+    INFO_ROWS, OBSERVATION_NAMES, TERMINATION_CAUSES, WORK_SIZE, Task, step_one_kernel, steps_for,
+)
+
+_INTEGRAL, _PREV_ACTION, _STEPS, _TARGET = range(N_STATE, WORK_SIZE)  # work-vector slots
 
 SCENARIOS = ("cruise", "paper")
 STATE_OPTION_KEYS = ("depth", "theta", "alpha", "omega", "rudder")
@@ -302,10 +306,11 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         self._nominal_plant = self.plant
         self._noise = self.observation_noise  # this episode's noise std (scaled units)
         self._delayed: deque[np.ndarray] = deque(maxlen=1)  # observations not yet seen
-        self._x: list[float] | None = None  # physical state, dynamics.STATE_NAMES order
-        self._integral = 0.0  # ∫(h − h_c) dt, m·s
-        self._prev_action = 0.0
-        self._steps = 0
+        # A batch of one for the physics core and the task kernel: (N_STATE, 1) state in
+        # dynamics.STATE_NAMES order, and (1,) arrays updated in place by Task.step.
+        # The work vector of task.step_one_kernel: [y, θ, α, ω, k, G, v, ∫(h − h_c) dt,
+        # previous action, steps, target] (SI units); None before the first reset.
+        self._w: np.ndarray | None = None
 
     # --- helpers --------------------------------------------------------------------------------
     def decode_observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
@@ -315,19 +320,21 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     @property
     def state(self) -> np.ndarray:
         """Copy of the physical state as a (7,) array in the order of `dynamics.STATE_NAMES`."""
-        if self._x is None:
+        if self._w is None:
             raise RuntimeError("call reset() before reading the state")
-        return np.array(self._x)
+        return self._w[:N_STATE].copy()
 
     @property
     def time(self) -> float:
         """Time since launch, s."""
-        return self._steps * self.control_period
+        return int(self._w[_STEPS]) * self.control_period if self._w is not None else 0.0
 
-    def _observation(self) -> np.ndarray:
-        if not math.isfinite(sum(self._x)):  # never silently clip a NaN or inf away
-            raise FloatingPointError(f"the physics produced a non-finite state {self._x}")
-        obs = self.task.observe_one(self._x, self._integral, self._target)
+    def _observation(self, obs: np.ndarray | None = None) -> np.ndarray:
+        """The observation the agent sees: ``obs`` (N=1 row of the task's, default the current
+        state's) with this episode's noise and delay."""
+        if obs is None:  # Task.observe raises on a non-finite state, never clips it away
+            w = self._w
+            obs = self.task.observe(w[:N_STATE, None], w[_INTEGRAL], w[_TARGET])[0]
         if self._noise:
             obs = obs + self._noise * self.np_random.standard_normal(obs.shape)
             obs = np.clip(obs, -OBSERVATION_BOUND, OBSERVATION_BOUND).astype(np.float32)
@@ -338,7 +345,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _info(self, command: float, alpha_peak: float, termination: str | None,
               reward_terms: dict[str, float]) -> dict[str, Any]:
-        y, theta, alpha, omega, rudder, weight, speed = self._x
+        y, theta, alpha, omega, rudder, weight, speed = self._w[:N_STATE].tolist()
         return {
             "depth": -y,
             "depth_error": -y - self._target,
@@ -350,7 +357,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             "rudder_command": command,
             "weight": weight,
             "speed": speed,
-            "time": self._steps * self.control_period,
+            "time": self.time,
             "termination": termination,
             "reward_terms": reward_terms,
         }
@@ -370,12 +377,13 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
                                       start.omega * r.start)
             trim = tuple(float(x) for x in dynamics.trim(self.true_params))
         s = start_state(self.task, start, self.np_random, options, trim)
-        self._x = self.plant.initial_state(
-            -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])[:, 0].tolist()
-        self._integral = 0.0
+        w = np.zeros(WORK_SIZE)
+        w[:N_STATE] = self.plant.initial_state(
+            -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])[:, 0]
         self._target = self.target_depth
-        self._prev_action = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
-        self._steps = 0
+        w[_TARGET] = self._target
+        w[_PREV_ACTION] = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
+        self._w = w
         zero_terms = {"depth": 0.0, "alpha": 0.0, "rudder_rate": 0.0, "termination": 0.0}
         obs = self._observation()
         for _ in range(self._delayed.maxlen - 1):  # a delayed start sees its first state
@@ -388,33 +396,54 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if self._x is None:
+        w = self._w
+        if w is None:
             raise RuntimeError("call reset() before step()")
         a = _action_value(action)
-        task = self.task
-        command = task.k_0 + a * task.k_auth  # k_c = k_0 + a k_auth
-        self._x, peak = self.plant.step_one(self._x, command, self._steps * self.control_period)
-        self._steps += 1
-        depth = -self._x[Y]
+        task, plant, dt = self.task, self.plant, self.control_period
+        steps = int(w[_STEPS])
+        time = steps * dt
         if self.target_schedule is not None:
-            self._target = task.target_at_one(self._steps * self.control_period)
-        target = self._target
-        self._integral = task.integrate_error_one(self._integral, depth, target)
-        cause = task.termination_one(depth, peak, target)
+            self._target = w[_TARGET] = task.target_at_one((steps + 1) * dt)
+        fast = plant._exact_ok
+        for end in plant.ramp.finite_ends_list:  # a ramp segment ends inside the step: RK4
+            if time < end < time + dt:
+                fast = False
+        obs = np.empty((1, len(OBSERVATION_NAMES)), dtype=np.float32)
+        if fast:
+            (reward, cause, truncated, peak, command, r_depth, r_alpha, r_rate, r_end,
+             finite) = step_one_kernel(w, plant._PT, plant._E_s, plant._E_b, task.consts, a,
+                                       plant.ramp.rate_one(time), obs)
+            if not finite:
+                raise FloatingPointError(f"the physics produced a non-finite state {w[:N_STATE]}")
+        else:  # the batched core on a batch of one
+            act = np.array([a])
+            cmd = task.command(act)
+            state, peaks = plant.step(w[:N_STATE, None], cmd, np.array([time]))
+            integral = w[_INTEGRAL:_INTEGRAL + 1].copy()
+            prev, n = w[_PREV_ACTION:_PREV_ACTION + 1].copy(), np.array([steps])
+            obs, rewards, _, truncs, causes, info = task.step(
+                state, peaks, act, cmd, prev, integral, n, w[_TARGET:_TARGET + 1].copy())
+            w[:N_STATE] = state[:, 0]
+            w[_INTEGRAL], w[_PREV_ACTION], w[_STEPS] = integral[0], prev[0], n[0]
+            reward, cause, truncated = float(rewards[0]), int(causes[0]), bool(truncs[0])
+            peak, command = float(peaks[0]), float(cmd[0])
+            r_depth, r_alpha, r_rate, r_end = info[len(INFO_ROWS):, 0].tolist()
+        y, theta, alpha, omega, rudder, weight, speed = w[:N_STATE].tolist()
         terminated = cause >= 0
-        truncated = (not terminated) and self._steps >= task.n_steps
-        reward_terms = task.reward_terms_one(depth, peak, a, self._prev_action, terminated,
-                                             task.n_steps - self._steps, target)
-        self._prev_action = a
-        reward = (reward_terms["depth"] + reward_terms["alpha"] + reward_terms["rudder_rate"]
-                  + reward_terms["termination"])
-        termination = TERMINATION_CAUSES[cause] if terminated else None
-        info = self._info(command, peak, termination, reward_terms)
+        info = {
+            "depth": -y, "depth_error": -y - self._target, "alpha": alpha, "alpha_peak": peak,
+            "theta": theta, "omega": omega, "rudder": rudder, "rudder_command": command,
+            "weight": weight, "speed": speed, "time": (steps + 1) * dt,
+            "termination": TERMINATION_CAUSES[cause] if terminated else None,
+            "reward_terms": {"depth": r_depth, "alpha": r_alpha, "rudder_rate": r_rate,
+                             "termination": r_end},
+        }
         if self._renderer is not None:
             self._renderer.record(info)
             if self.render_mode == "human":
                 self.render()
-        return self._observation(), reward, terminated, truncated, info
+        return self._observation(obs[0]), reward, terminated, bool(truncated), info
 
     def render(self) -> np.ndarray | None:
         """The current frame, (400, 600, 3) uint8, for render_mode "rgb_array"; for "human",

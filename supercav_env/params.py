@@ -262,6 +262,21 @@ class RewardWeights:
     rudder_rate_weight: float = 0.01
     """-: cost per 20 ms of a full-range (Δa = 1) change of action between steps."""
 
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise TypeError(f"reward_weights['{f.name}'] must be a number, got {value!r}")
+            low_open = f.name in ("depth_scale", "depth_cap")
+            ok = math.isfinite(value) and (value > 0 if low_open else value >= 0)
+            if f.name == "alpha_margin":
+                ok = ok and value < 1.0
+            if not ok:
+                allowed = {"depth_scale": "> 0", "depth_cap": "> 0",
+                           "alpha_margin": "in [0, 1)"}.get(f.name, ">= 0")
+                raise ValueError(f"reward_weights['{f.name}'] must be finite and {allowed}, "
+                                 f"got {value!r}")
+
 
 
 DISK_DRAG_COEFFICIENT = 0.82

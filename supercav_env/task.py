@@ -10,10 +10,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from . import dynamics
-from .dynamics import ALPHA, OMEGA, RUDDER, THETA, Y
 from .params import DEPTH_BAND, INTEGRAL_LIMIT, OBSERVATION_BOUND, RewardWeights, VehicleParams
 
 OBSERVATION_NAMES = (
@@ -22,6 +22,13 @@ OBSERVATION_NAMES = (
 """Order of the observation components (see ``Task.observation_table``)."""
 
 TERMINATION_CAUSES = ("alpha_limit", "broach", "depth_limit")
+
+INFO_ROWS = ("depth", "depth_error", "alpha", "alpha_peak", "theta", "omega", "rudder",
+             "rudder_command", "weight", "speed", "time")
+"""The float infos of a step, in the order of the rows of the step kernel's info array."""
+REWARD_TERMS = ("depth", "alpha", "rudder_rate", "termination")
+"""``info["reward_terms"]`` keys; rows len(INFO_ROWS) + i of the info array."""
+N_INFO_ROWS = len(INFO_ROWS) + len(REWARD_TERMS)
 
 REFERENCE_PERIOD = 0.02
 """s: the per-step reward terms are scaled by control_period / REFERENCE_PERIOD, so a return is
@@ -65,6 +72,20 @@ class Task:
         # left, so ending an episode early never pays.
         worst = (w.depth_cap + w.alpha_weight + 4.0 * w.rudder_rate_weight) * dt_ratio
         object.__setattr__(self, "worst_step_cost", worst)
+        consts = np.zeros(_C_SCALE + 14)
+        consts[[_C_DT, _C_INTEGRAL_LIMIT, _C_ALPHA_LIMIT, _C_BODY_RADIUS, _C_DEPTH_BAND,
+                _C_TERMINATE_ALPHA, _C_N_STEPS, _C_DEPTH_SCALE, _C_DEPTH_CAP, _C_ALPHA_MARGIN,
+                _C_ALPHA_WEIGHT, _C_RATE_WEIGHT, _C_DT_RATIO, _C_WORST, _C_BOUND, _C_K0,
+                _C_KAUTH, _C_INV_DEPTH_SCALE, _C_INV_ALPHA_LIMIT, _C_INV_MARGIN_SPAN]] = (
+            self.control_period, INTEGRAL_LIMIT, p.alpha_limit, p.body_radius, DEPTH_BAND,
+            float(self.terminate_on_alpha_limit), self.n_steps, w.depth_scale, w.depth_cap,
+            w.alpha_margin, w.alpha_weight, w.rudder_rate_weight, dt_ratio, worst,
+            OBSERVATION_BOUND, float(k_0), p.rudder_authority, 1.0 / w.depth_scale,
+            1.0 / p.alpha_limit, 1.0 / (1.0 - w.alpha_margin))
+        consts[_C_SCALE:_C_SCALE + 7] = 1.0 / scale  # the kernels multiply by the reciprocals
+        consts[_C_SCALE + 7:_C_SCALE + 14] = offset
+        consts.setflags(write=False)
+        object.__setattr__(self, "consts", consts)
 
     # --- target -------------------------------------------------------------------------------
     def target_at(self, time: np.ndarray) -> np.ndarray | float:
@@ -93,24 +114,18 @@ class Task:
     # --- observation ---------------------------------------------------------------------------
     def observe(self, state: np.ndarray, integral: np.ndarray,
                 target: np.ndarray | float | None = None) -> np.ndarray:
-        """(N, 7) float64 scaled observation of a (N_STATE, N) state and (N,) error integral,
-        clipped to ±OBSERVATION_BOUND (a transposed view of a (7, N) array)."""
+        """(N, 7) float32 scaled observation of a (N_STATE, N) state and (N,) error integral
+        ∫(h − h_c) dt, clipped to ±OBSERVATION_BOUND (the step kernel's own observation).
+        A non-finite state raises FloatingPointError (never clipped away)."""
+        n = state.shape[1]
         target = self.target_depth if target is None else target
-        depth = -state[Y]
-        v = state[dynamics.SPEED]
-        physical = np.stack((  # (7, N): elementwise work runs fastest along the batch axis
-            depth - target,
-            -v * (state[THETA] - state[ALPHA]),  # ḣ = −ẏ = −v Θ, eqs. (6)-(7)
-            state[THETA],
-            state[ALPHA],
-            state[OMEGA],
-            state[RUDDER],
-            integral,
-        ))
-        physical -= self._offset_col
-        physical /= self._scale_col
-        np.clip(physical, -OBSERVATION_BOUND, OBSERVATION_BOUND, out=physical)
-        return physical.T
+        obs = np.empty((n, len(OBSERVATION_NAMES)), dtype=np.float32)
+        if not _observe_kernel(np.ascontiguousarray(state, dtype=float),
+                               np.ascontiguousarray(np.broadcast_to(integral, (n,)), dtype=float),
+                               np.ascontiguousarray(np.broadcast_to(target, (n,)), dtype=float),
+                               self.consts, obs):
+            raise FloatingPointError(f"the physics produced a non-finite state {state.T}")
+        return obs
 
     def decode(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         """Physical quantities (SI) by name from scaled observations of shape (..., 7)."""
@@ -133,88 +148,191 @@ class Task:
         return [(n, d, u, float(s), float(o)) for n, (d, u), s, o in
                 zip(OBSERVATION_NAMES, meaning, self.obs_scale, self.obs_offset)]
 
-    def integrate_error(self, integral: np.ndarray, state: np.ndarray,
-                        target: np.ndarray | float | None = None) -> np.ndarray:
-        """Running integral of depth error (rectangle rule at the step's end), clipped."""
-        error = -state[Y] - (self.target_depth if target is None else target)
-        return np.clip(integral + error * self.control_period, -INTEGRAL_LIMIT, INTEGRAL_LIMIT)
+    # --- reward and episode end ------------------------------------------------------------------
+    def step(self, state: np.ndarray, peak: np.ndarray, action: np.ndarray, command: np.ndarray,
+             prev_action: np.ndarray, integral: np.ndarray, steps: np.ndarray,
+             target: np.ndarray, hold: np.ndarray | None = None
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Everything of a step after the physics, for N vehicles (see the env docstring).
 
-    # --- reward --------------------------------------------------------------------------------
-    def reward_terms(
-        self, state: np.ndarray, alpha_peak: np.ndarray, action: np.ndarray,
-        prev_action: np.ndarray, terminated: np.ndarray, steps_left: np.ndarray,
-        target: np.ndarray | float | None = None,
-    ) -> dict[str, np.ndarray]:
-        """Named reward terms (each (N,)); the reward is their sum. See the env docstring."""
-        w = self.reward_weights
-        error = (-state[Y] - (self.target_depth if target is None else target)) / w.depth_scale
-        excess = (alpha_peak / self.params.alpha_limit - w.alpha_margin) / (1.0 - w.alpha_margin)
-        return {
-            "depth": -np.minimum(error * error, w.depth_cap) * self.dt_ratio,
-            "alpha": -w.alpha_weight * np.clip(excess, 0.0, 1.0) ** 2 * self.dt_ratio,
-            "rudder_rate": -w.rudder_rate_weight * (action - prev_action) ** 2 * self.dt_ratio,
-            "termination": np.where(terminated, -(steps_left + 1) * self.worst_step_cost, 0.0),
-        }
+        ``state`` (N_STATE, N) is the state after the step and ``peak`` its largest |α|;
+        ``action`` (N,) the clipped actions, ``command`` their rudder commands k_c; ``target``
+        (N,) the target depth now. Updated in place: ``prev_action`` (to ``action``),
+        ``integral`` (∫(h − h_c) dt, rectangle rule at the step's end, clipped to
+        ±INTEGRAL_LIMIT) and ``steps`` (+1). ``hold`` (N,) bool: vehicles that were reset
+        instead (their steps set to 0, zero reward, not ended).
 
-    # --- the same for one vehicle, on Python floats (the single environment's fast path) ----------
-    def observe_one(self, state: list[float], integral: float, target: float) -> np.ndarray:
-        """``observe`` for one state (N_STATE floats): a (7,) float32 observation."""
-        y, theta, alpha, omega, rudder, _, v = state
-        s0, s1, s2, s3, s4, s5, s6 = self._scale_list
-        bound = OBSERVATION_BOUND
-        raw = ((-y - target) / s0, -v * (theta - alpha) / s1, theta / s2, alpha / s3,
-               omega / s4, (rudder - self.k_0) / s5, integral / s6)
-        if max(raw) > bound or min(raw) < -bound:
-            raw = [min(max(x, -bound), bound) for x in raw]
-        return np.array(raw, np.float32)
-
-    def reward_terms_one(self, depth: float, alpha_peak: float, action: float,
-                         prev_action: float, terminated: bool, steps_left: int, target: float
-                         ) -> dict[str, float]:
-        """``reward_terms`` for one vehicle, as Python floats."""
-        w = self.reward_weights
-        error = (depth - target) / w.depth_scale
-        excess = (alpha_peak / self._alpha_limit - w.alpha_margin) / (1.0 - w.alpha_margin)
-        excess = min(max(excess, 0.0), 1.0)
-        return {
-            "depth": -min(error * error, w.depth_cap) * self.dt_ratio,
-            "alpha": -w.alpha_weight * excess ** 2 * self.dt_ratio,
-            "rudder_rate": -w.rudder_rate_weight * (action - prev_action) ** 2 * self.dt_ratio,
-            "termination": -(steps_left + 1) * self.worst_step_cost if terminated else 0.0,
-        }
-
-    def termination_one(self, depth: float, alpha_peak: float, target: float) -> int:
-        """``termination`` for one vehicle: index into TERMINATION_CAUSES, or −1."""
-        if self.terminate_on_alpha_limit and alpha_peak > self._alpha_limit:
-            return 0
-        if depth < self._body_radius:
-            return 1
-        if abs(depth - target) > DEPTH_BAND:
-            return 2
-        return -1
-
-    def integrate_error_one(self, integral: float, depth: float, target: float) -> float:
-        """``integrate_error`` for one vehicle."""
-        value = integral + (depth - target) * self.control_period
-        return min(max(value, -INTEGRAL_LIMIT), INTEGRAL_LIMIT)
-
-    # --- episode end ---------------------------------------------------------------------------
-    def termination(self, state: np.ndarray, alpha_peak: np.ndarray,
-                    target: np.ndarray | float | None = None) -> np.ndarray:
-        """(N,) index into TERMINATION_CAUSES of the first cause that holds, or −1 if none.
-
+        Termination causes (index into TERMINATION_CAUSES, the first that holds, else −1):
         alpha_limit: |α| > α_S at any 1 ms sample of the step (if terminate_on_alpha_limit);
         broach: the depth of the centre of gravity is less than the body radius (the hull breaks
         the surface); depth_limit: the depth leaves target ± DEPTH_BAND.
+
+        Returns (obs (N, 7) float32, reward (N,), terminated (N,), truncated (N,), cause (N,),
+        info (N_INFO_ROWS, N) float64: the rows INFO_ROWS then REWARD_TERMS, one fresh array).
+        A non-finite state raises FloatingPointError.
         """
-        depth = -state[Y]
-        target = self.target_depth if target is None else target
-        cause = np.full(depth.shape, -1)
-        cause = np.where(np.abs(depth - target) > DEPTH_BAND, 2, cause)
-        cause = np.where(depth < self.params.body_radius, 1, cause)
-        if self.terminate_on_alpha_limit:
-            cause = np.where(alpha_peak > self.params.alpha_limit, 0, cause)
-        return cause
+        n = state.shape[1]
+        obs = np.empty((n, len(OBSERVATION_NAMES)), dtype=np.float32)
+        info = np.empty((N_INFO_ROWS, n))
+        reward = np.empty(n)
+        terminated = np.empty(n, dtype=np.bool_)
+        truncated = np.empty(n, dtype=np.bool_)
+        cause = np.empty(n, dtype=np.int64)
+        if not _task_kernel(state, peak, action, command, prev_action, integral, steps, target,
+                            np.zeros(n, dtype=np.bool_) if hold is None else hold, self.consts,
+                            obs, info,
+                            terminated, truncated, cause, reward):
+            raise FloatingPointError(f"the physics produced a non-finite state {state.T}")
+        return obs, reward, terminated, truncated, cause, info
+
+
+# --- compiled kernels ---------------------------------------------------------------------------
+# Task.consts layout (float64): scalar constants, then the reciprocals of the 7 observation scales
+# and the 7 offsets.
+(_C_DT, _C_INTEGRAL_LIMIT, _C_ALPHA_LIMIT, _C_BODY_RADIUS, _C_DEPTH_BAND, _C_TERMINATE_ALPHA,
+ _C_N_STEPS, _C_DEPTH_SCALE, _C_DEPTH_CAP, _C_ALPHA_MARGIN, _C_ALPHA_WEIGHT, _C_RATE_WEIGHT,
+ _C_DT_RATIO, _C_WORST, _C_BOUND, _C_K0, _C_KAUTH, _C_INV_DEPTH_SCALE, _C_INV_ALPHA_LIMIT,
+ _C_INV_MARGIN_SPAN, _C_SCALE) = range(21)
+WORK_SIZE = 11
+"""Length of the single env's work vector (``step_one_kernel``)."""
+
+
+@numba.njit(cache=True, inline="always")
+def _observe_row(obs: np.ndarray, i: int, y: float, th: float, al: float, om: float, k: float,
+                 v: float, integral: float, target: float, c: np.ndarray) -> None:
+    """Row i of the scaled observation, clipped to ±OBSERVATION_BOUND, as float32."""
+    b = c[_C_BOUND]
+    s, o = _C_SCALE, _C_SCALE + 7  # observation = (physical − offset) / scale
+    obs[i, 0] = min(max((-y - target - c[o]) * c[s], -b), b)
+    obs[i, 1] = min(max((-v * (th - al) - c[o + 1]) * c[s + 1], -b), b)  # ḣ = −vΘ, (6)-(7)
+    obs[i, 2] = min(max((th - c[o + 2]) * c[s + 2], -b), b)
+    obs[i, 3] = min(max((al - c[o + 3]) * c[s + 3], -b), b)
+    obs[i, 4] = min(max((om - c[o + 4]) * c[s + 4], -b), b)
+    obs[i, 5] = min(max((k - c[o + 5]) * c[s + 5], -b), b)
+    obs[i, 6] = min(max((integral - c[o + 6]) * c[s + 6], -b), b)
+
+
+@numba.njit(cache=True, inline="always")
+def _finite(y: float, th: float, al: float, om: float, k: float, g: float, v: float) -> bool:
+    return (math.isfinite(y) and math.isfinite(th) and math.isfinite(al) and math.isfinite(om)
+            and math.isfinite(k) and math.isfinite(g) and math.isfinite(v))
+
+
+@numba.njit(cache=True, inline="always")
+def _end_of_step(c: np.ndarray, depth: float, error: float, peak: float, action: float,
+                 prev_action: float, integral: float, n: int
+                 ) -> tuple[float, int, float, float, float, float]:
+    """A vehicle's step after the physics (n: its steps so far, this one included):
+    (integral, cause, depth term, α term, rudder-rate term, termination term)."""
+    i_limit = c[_C_INTEGRAL_LIMIT]
+    integral = min(max(integral + error * c[_C_DT], -i_limit), i_limit)
+    limit = c[_C_ALPHA_LIMIT]
+    cause = -1
+    if c[_C_TERMINATE_ALPHA] != 0.0 and peak > limit:
+        cause = 0
+    elif depth < c[_C_BODY_RADIUS]:
+        cause = 1
+    elif abs(error) > c[_C_DEPTH_BAND]:
+        cause = 2
+    dt_ratio, margin = c[_C_DT_RATIO], c[_C_ALPHA_MARGIN]
+    e = error * c[_C_INV_DEPTH_SCALE]
+    excess = min(max((peak * c[_C_INV_ALPHA_LIMIT] - margin) * c[_C_INV_MARGIN_SPAN], 0.0), 1.0)
+    da = action - prev_action
+    t_depth = -min(e * e, c[_C_DEPTH_CAP]) * dt_ratio
+    t_alpha = -c[_C_ALPHA_WEIGHT] * (excess * excess) * dt_ratio
+    t_rate = -c[_C_RATE_WEIGHT] * (da * da) * dt_ratio
+    t_end = -(c[_C_N_STEPS] - n + 1) * c[_C_WORST] if cause >= 0 else 0.0
+    return integral, cause, t_depth, t_alpha, t_rate, t_end
+
+
+@numba.njit(cache=True)
+def _observe_kernel(state: np.ndarray, integral: np.ndarray, target: np.ndarray, c: np.ndarray,
+                    obs: np.ndarray) -> bool:
+    """The observation (N, 7) float32 of each vehicle; False if a state is not finite."""
+    y, th, al, om, k, g, v = state[0], state[1], state[2], state[3], state[4], state[5], state[6]
+    finite = True
+    for i in range(state.shape[1]):
+        if not _finite(y[i], th[i], al[i], om[i], k[i], g[i], v[i]):
+            finite = False
+        _observe_row(obs, i, y[i], th[i], al[i], om[i], k[i], v[i], integral[i], target[i], c)
+    return finite
+
+
+@numba.njit(cache=True)
+def _task_kernel(state: np.ndarray, peak: np.ndarray, action: np.ndarray, command: np.ndarray,
+                 prev_action: np.ndarray, integral: np.ndarray, steps: np.ndarray,
+                 target: np.ndarray, hold: np.ndarray, c: np.ndarray, obs: np.ndarray,
+                 info: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
+                 cause: np.ndarray, reward: np.ndarray) -> bool:
+    """``Task.step`` for each vehicle; returns False if a state is not finite. Branch-free
+    over the batch (selects, not jumps) so that the compiler vectorises it."""
+    dt, n_steps = c[_C_DT], c[_C_N_STEPS]
+    y, th, al, om, k, g, v = state[0], state[1], state[2], state[3], state[4], state[5], state[6]
+    bad = 0
+    for i in range(state.shape[1]):
+        h = hold[i]  # reset this step: its fresh start, nothing earned, not ended
+        depth = -y[i]
+        error = depth - target[i]
+        n_i = 0 if h else steps[i] + 1
+        integ, cause_i, t_depth, t_alpha, t_rate, t_end = _end_of_step(
+            c, depth, error, peak[i], action[i], prev_action[i], integral[i], n_i)
+        if h:
+            integ, cause_i = integral[i], -1
+            t_depth = t_alpha = t_rate = t_end = 0.0
+        integral[i] = integ
+        prev_action[i] = prev_action[i] if h else action[i]
+        steps[i] = n_i
+        cause[i] = cause_i
+        terminated[i] = cause_i >= 0
+        truncated[i] = cause_i < 0 and n_i > 0 and n_i >= n_steps
+        reward[i] = t_depth + t_alpha + t_rate + t_end
+        info[0, i] = depth
+        info[1, i] = error
+        info[2, i] = al[i]
+        info[3, i] = abs(al[i]) if h else peak[i]
+        info[4, i] = th[i]
+        info[5, i] = om[i]
+        info[6, i] = k[i]
+        info[7, i] = k[i] if h else command[i]
+        info[8, i] = g[i]
+        info[9, i] = v[i]
+        info[10, i] = n_i * dt
+        info[11, i] = t_depth
+        info[12, i] = t_alpha
+        info[13, i] = t_rate
+        info[14, i] = t_end
+        bad += 0 if _finite(y[i], th[i], al[i], om[i], k[i], g[i], v[i]) else 1
+    for i in range(state.shape[1]):
+        _observe_row(obs, i, y[i], th[i], al[i], om[i], k[i], v[i], integral[i], target[i], c)
+    return bad == 0
+
+
+@numba.njit(cache=True)
+def step_one_kernel(w: np.ndarray, PT: np.ndarray, E_s: np.ndarray, E_b: np.ndarray,
+                    c: np.ndarray, action: float, rate: float, obs: np.ndarray
+                    ) -> tuple[float, int, bool, float, float, float, float, float, float, bool]:
+    """One vehicle's whole step in the linear-capable configuration (the single env's path):
+    the same physics (``dynamics._step_kernel``, mode 1) and task (``_task_kernel``) bit for bit.
+
+    ``w`` (WORK_SIZE,) holds [y, θ, α, ω, k, G, v, integral, prev_action, steps, target] and is
+    updated in place; ``obs`` (1, 7) float32 receives the observation. Returns (reward, cause,
+    truncated, peak, command, depth term, α term, rudder-rate term, termination term, finite).
+    """
+    command = c[_C_K0] + action * c[_C_KAUTH]
+    limit = c[_C_ALPHA_LIMIT]
+    pk = dynamics._physics_one(w, command, rate, PT, E_s, E_b, limit)
+    n = int(w[9]) + 1
+    depth = -w[0]
+    target = w[10]
+    error = depth - target
+    integral, cause, t_depth, t_alpha, t_rate, t_end = _end_of_step(
+        c, depth, error, pk, action, w[8], w[7], n)
+    w[7], w[8], w[9] = integral, action, n
+    truncated = cause < 0 and n >= c[_C_N_STEPS]
+    finite = _finite(w[0], w[1], w[2], w[3], w[4], w[5], w[6])
+    _observe_row(obs, 0, w[0], w[1], w[2], w[3], w[4], w[6], integral, target, c)
+    return (t_depth + t_alpha + t_rate + t_end, cause, truncated, pk, command,
+            t_depth, t_alpha, t_rate, t_end, finite)
 
 
 def steps_for(episode_time: float, control_period: float) -> int:

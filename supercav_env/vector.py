@@ -12,10 +12,11 @@ from gymnasium.vector.utils import batch_space
 from .dynamics import ALPHA, N_STATE, OMEGA, RUDDER, SPEED, THETA, WEIGHT, Y
 from .env import SupercavDepthEnv, start_state
 from .params import OBSERVATION_BOUND
-from .task import TERMINATION_CAUSES
+from .task import INFO_ROWS, REWARD_TERMS, TERMINATION_CAUSES
 
 _CAUSES = np.array([None, *TERMINATION_CAUSES], dtype=object)  # index cause + 1
 _BLOCK = 64  # starts drawn ahead per vehicle (see _start_draws)
+_PAD = 8  # idle vehicles appended when num_envs is a multiple of 512 (see __init__)
 
 
 class SupercavDepthVectorEnv(VectorEnv):
@@ -72,14 +73,22 @@ class SupercavDepthVectorEnv(VectorEnv):
         self.decode_observation = single.decode_observation
 
         n = self.num_envs
+        # The batch holds m >= n vehicles: when n is a multiple of 512, per-vehicle rows of
+        # n float64 are a multiple of 4 KiB apart and every row of a step lands in the same
+        # cache sets (a 2-3x slowdown of the step at n = 1024, 8192); _PAD idle vehicles,
+        # always held and never shown, break that stride.
+        m = n + _PAD if (self._envs is None and n % 512 == 0) else n
+        self._m = m
         self._state: np.ndarray | None = None
-        self._integral = np.zeros(n)
-        self._prev_action = np.zeros(n)
-        self._steps = np.zeros(n, dtype=np.int64)
-        self._prev_done = np.zeros(n, dtype=bool)
+        self._integral = np.zeros(m)
+        self._prev_action = np.zeros(m)
+        self._steps = np.zeros(m, dtype=np.int64)
+        self._prev_done = np.zeros(m, dtype=bool)
         self._rngs: list[np.random.Generator] = []
         self._options: dict[str, Any] | None = None
         self._all = np.ones(n, dtype=bool)
+        self._all.setflags(write=False)  # shared by every `_key` mask of the infos
+        self._target_full = np.full(m, self.target_depth)
         self._target: np.ndarray | float = self.target_depth  # the target now, m
         self._buffer = np.empty((n, _BLOCK, 3))
         self._cursor = np.full(n, _BLOCK)
@@ -123,32 +132,56 @@ class SupercavDepthVectorEnv(VectorEnv):
     def _observe(self, rows: np.ndarray | None = None) -> np.ndarray:
         """Observe vehicles ``rows`` (default all; noise drawn only for them); the others keep
         the observation they last returned."""
-        state = self._state if rows is None else self._state[:, rows]
-        if not np.isfinite(state).all():
-            raise FloatingPointError("the physics produced a non-finite state")
-        integral = self._integral if rows is None else self._integral[rows]
-        target = self._target if rows is None or np.ndim(self._target) == 0 else \
-            self._target[rows]
-        obs = np.ascontiguousarray(self.task.observe(state, integral, target), dtype=np.float32)
-        if self.observation_noise:  # as the single env: noise on the float32 observation
-            rngs = self._rngs if rows is None else [self._rngs[i] for i in rows]
-            noise = np.stack([g.standard_normal(obs.shape[1]) for g in rngs])
-            obs = np.clip(obs + self.observation_noise * noise, -OBSERVATION_BOUND,
-                          OBSERVATION_BOUND).astype(np.float32)
+        n = self.num_envs
+        state = self._state[:, :n] if rows is None else self._state[:, rows]
+        integral = self._integral[:n] if rows is None else self._integral[rows]
+        target = self._target if np.ndim(self._target) == 0 else (
+            self._target[:n] if rows is None else self._target[rows])
+        obs = self.task.observe(state, integral, target)
+        if self.observation_noise:
+            obs = self._noisy(obs, rows)
         if rows is None:
             self._obs = obs
             return obs.copy()
         self._obs[rows] = obs
         return self._obs.copy()
 
+    def _noisy(self, obs: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """As the single env: Gaussian noise on the float32 observation, clipped again; each
+        vehicle's draws from its own stream."""
+        rngs = self._rngs if rows is None else [self._rngs[i] for i in rows]
+        noise = np.stack([g.standard_normal(obs.shape[1]) for g in rngs])
+        return np.clip(obs + self.observation_noise * noise, -OBSERVATION_BOUND,
+                       OBSERVATION_BOUND).astype(np.float32)
+
+    def _infos_from(self, info: np.ndarray, cause: np.ndarray) -> dict[str, Any]:
+        """Batched infos of a step as views of the step's fresh info array (one per step),
+        each key followed by its ``_key`` mask as ``SyncVectorEnv`` lays them out."""
+        mask = self._all
+        infos: dict[str, Any] = {}
+        for j, key in enumerate(INFO_ROWS):
+            infos[key] = info[j]
+            infos[f"_{key}"] = mask
+        infos["termination"] = _CAUSES[cause + 1]
+        infos["_termination"] = mask
+        r0 = len(INFO_ROWS)
+        terms: dict[str, Any] = {key: info[r0 + j] for j, key in enumerate(REWARD_TERMS)}
+        for key in REWARD_TERMS:
+            terms[f"_{key}"] = mask
+        infos["reward_terms"] = terms
+        infos["_reward_terms"] = mask
+        return infos
+
     def _infos(self, command: np.ndarray, peak: np.ndarray, cause: np.ndarray,
                terms: dict[str, np.ndarray], mask: np.ndarray | None = None) -> dict[str, Any]:
-        s = self._state
+        n = self.num_envs
+        s = self._state[:, :n]
+        target = self._target if np.ndim(self._target) == 0 else self._target[:n]
         values = {
-            "depth": -s[Y], "depth_error": -s[Y] - self._target, "alpha": s[ALPHA].copy(),
+            "depth": -s[Y], "depth_error": -s[Y] - target, "alpha": s[ALPHA].copy(),
             "alpha_peak": peak, "theta": s[THETA].copy(), "omega": s[OMEGA].copy(),
             "rudder": s[RUDDER].copy(), "rudder_command": command, "weight": s[WEIGHT].copy(),
-            "speed": s[SPEED].copy(), "time": self._steps * self.control_period,
+            "speed": s[SPEED].copy(), "time": self._steps[:n] * self.control_period,
             "termination": _CAUSES[cause + 1], "reward_terms": terms,
         }
         if mask is None:
@@ -187,8 +220,9 @@ class SupercavDepthVectorEnv(VectorEnv):
         obs = self._observe(rows)
         zero = np.zeros(self.num_envs)
         terms = {k: zero.copy() for k in ("depth", "alpha", "rudder_rate", "termination")}
-        infos = self._infos(self._state[RUDDER].copy(), np.abs(self._state[ALPHA]),
-                            np.full(self.num_envs, -1), terms, mask)
+        n = self.num_envs
+        infos = self._infos(self._state[RUDDER, :n].copy(), np.abs(self._state[ALPHA, :n]),
+                            np.full(n, -1), terms, mask)
         return obs, infos
 
     def _stack(self, infos: list[dict[str, Any]], mask: np.ndarray | None = None
@@ -266,15 +300,17 @@ class SupercavDepthVectorEnv(VectorEnv):
             super().reset(seed=seeds[0])
         start_state(self.task, self.start, np.random.default_rng(0), options)  # validate first
         self._options = options
-        self._state = np.empty((N_STATE, n))
+        self._state = np.empty((N_STATE, self._m))
         self._reset_rows(np.arange(n))
+        self._state[:, n:] = self._state[:, :1]  # the idle padding vehicles (see __init__)
         self._target = self.task.target_at(self._steps * self.control_period)
         self._prev_done[:] = False
+        self._prev_done[n:] = True
         zero = np.zeros(n)
         terms = {"depth": zero, "alpha": zero.copy(), "rudder_rate": zero.copy(),
                  "termination": zero.copy()}
         obs = self._observe()
-        infos = self._infos(self._state[RUDDER].copy(), np.abs(self._state[ALPHA]),
+        infos = self._infos(self._state[RUDDER, :n].copy(), np.abs(self._state[ALPHA, :n]),
                             np.full(n, -1), terms)
         return obs, infos
 
@@ -292,40 +328,34 @@ class SupercavDepthVectorEnv(VectorEnv):
         a = np.clip(a, -1.0, 1.0)
         if self._envs is not None:
             return self._step_loop(a)
-        task = self.task
+        task, m = self.task, self._m
+        if m > n:  # the padding vehicles hold their trim rudder
+            a = np.concatenate((a, np.zeros(m - n)))
         command = task.command(a)
         # Next-step autoreset: the vehicles whose episode ended last step start a new one now
-        # and ignore the action. Reset them before the physics, so that they are stepped from
-        # their fresh (linear-regime) start rather than from a state past α_S; their stepped
-        # values are then replaced by the fresh start.
-        rows = np.flatnonzero(self._prev_done) if self._prev_done.any() else None
-        if rows is not None:
-            self._reset_rows(rows)
-            fresh_state = self._state[:, rows].copy()
-            fresh_action = self._prev_action[rows].copy()
-        self._state, peak = self.plant.step(self._state, command, self._steps * self.control_period)
-        self._steps += 1
-        target = task.target_at(self._steps * self.control_period)
-        self._integral = task.integrate_error(self._integral, self._state, target)
-        cause = task.termination(self._state, peak, target)
-        terminated = cause >= 0
-        truncated = ~terminated & (self._steps >= task.n_steps)
-        terms = task.reward_terms(self._state, peak, a, self._prev_action, terminated,
-                                  task.n_steps - self._steps, target)
-        self._prev_action = a
-        if rows is not None:
-            self._state[:, rows] = fresh_state
-            self._integral[rows] = 0.0
-            self._steps[rows] = 0
-            self._prev_action[rows] = fresh_action
-            for term in terms.values():
-                term[rows] = 0.0
-            terminated[rows] = truncated[rows] = False
-            cause[rows] = -1
-            command[rows] = fresh_state[RUDDER]
-            peak[rows] = np.abs(fresh_state[ALPHA])
-        reward = terms["depth"] + terms["alpha"] + terms["rudder_rate"] + terms["termination"]
+        # and ignore the action. They are reset before the physics, which holds them (`hold`).
+        hold = self._prev_done
+        if hold[:n].any():
+            self._reset_rows(np.flatnonzero(hold[:n]))
+        elif m == n:
+            hold = None
+        dt = self.control_period
+        self._state, peak = self.plant.step(self._state, command, self._steps * dt, hold=hold)
+        if task.target_schedule is None:
+            target = self._target_full
+        else:
+            new_steps = self._steps + 1 if hold is None else np.where(hold, 0, self._steps + 1)
+            target = np.ascontiguousarray(np.broadcast_to(task.target_at(new_steps * dt), (m,)),
+                                          dtype=float)
+        self._target = target
+        obs, reward, terminated, truncated, cause, info = task.step(
+            self._state, peak, a, command, self._prev_action, self._integral, self._steps,
+            target, hold)
         self._prev_done = terminated | truncated
-        self._target = task.target_at(self._steps * self.control_period)
-        obs = self._observe()
-        return obs, reward, terminated, truncated, self._infos(command, peak, cause, terms)
+        self._prev_done[n:] = True
+        obs = obs[:n]
+        if self.observation_noise:
+            obs = self._noisy(obs)
+        self._obs = obs
+        return (obs.copy(), reward[:n], terminated[:n], truncated[:n],
+                self._infos_from(info[:, :n], cause[:n]))

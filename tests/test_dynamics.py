@@ -184,26 +184,49 @@ def test_control_period_is_validated(params: VehicleParams) -> None:
 
 
 @pytest.mark.parametrize("control_period", [0.02, 0.24])
-def test_scalar_fast_path_equals_batched_step(params: VehicleParams, control_period: float
-                                              ) -> None:
-    """``step_one`` (the single env's path) against ``step`` over linear and nonlinear steps,
-    including a ramp segment that ends inside a step."""
+def test_a_vehicle_alone_equals_it_in_a_batch_and_held_vehicles_stay(
+        params: VehicleParams, control_period: float) -> None:
+    """The compiled step treats columns independently: vehicle 0 stepped alone (the single
+    env's batch of one) equals it inside a batch of 5 with other commands, over linear and
+    switched steps and a ramp segment that ends inside a step; ``hold`` leaves vehicles exactly
+    as they are (from the RK4 step, numpy, on: to 1e-13). The linear steps equal the numpy product z @ P of the
+    same matrices."""
     p = params.replace(weight_ramp=((0.51, 113.6), (math.inf, 4.2)))
     plant = Plant(p, control_period)
     alpha_0, k_0 = dynamics.trim(p)
     rng = np.random.default_rng(11)
-    state = plant.initial_state(-2.0, alpha_0, alpha_0, 0.0, k_0)
-    one = state[:, 0].tolist()
-    saw_rk4 = False
+    batch = plant.initial_state(-2.0, alpha_0, alpha_0, 0.0, k_0 * np.ones(5))
+    one = batch[:, :1].copy()
+    hold = np.array([False, True, False, False, True])
+    held = batch[:, hold].copy()
+    P = dynamics._step_matrices(p, control_period)[0]
+    paths = set()
     for i in range(int(round(2.0 / control_period))):
-        command = k_0 + rng.uniform(-0.6, 0.6) * p.rudder_authority
+        commands = k_0 + rng.uniform(-0.6, 0.6, size=5) * p.rudder_authority
         t = i * control_period
-        state, peak = plant.step(state, np.array([command]), np.array([t]))
-        one, peak_one = plant.step_one(one, command, t)
-        saw_rk4 |= peak[0] > p.alpha_limit or (t < 0.51 < t + control_period)
-        np.testing.assert_allclose(one, state[:, 0], rtol=1e-13, atol=1e-15)
-        assert peak_one == pytest.approx(peak[0], rel=1e-13, abs=1e-16)
-    assert saw_rk4
+        z = np.vstack((one[:6], commands[None, :1], plant.ramp.rate(np.array([t]))[None]))
+        reference = (z.T @ P)[0]
+        before = one.copy()
+        batch, peaks = plant.step(batch, commands, np.full(5, t), hold=hold)
+        one, peak = plant.step(one, commands[:1], np.array([t]))
+        if "rk4" in paths or t < 0.51 < t + control_period:
+            # numpy RK4 (BLAS may sum in another order for another N), and every step after
+            np.testing.assert_allclose(one[:, 0], batch[:, 0], rtol=1e-13, atol=1e-15)
+        else:  # the compiled paths: bit for bit
+            np.testing.assert_array_equal(one[:, 0], batch[:, 0])
+            assert peak[0] == peaks[0]
+        np.testing.assert_array_equal(batch[:, hold], held)
+        np.testing.assert_array_equal(peaks[hold], np.abs(held[dynamics.ALPHA]))
+        if t < 0.51 < t + control_period:
+            paths.add("rk4")
+        elif peak[0] > p.alpha_limit:
+            paths.add("switched")
+        else:
+            paths.add("exact")
+            np.testing.assert_allclose(one[:6, 0], reference[:6], rtol=1e-13, atol=1e-15)
+            assert peak[0] == pytest.approx(max(np.abs(reference[6:]).max(),
+                                                abs(before[dynamics.ALPHA, 0])), rel=1e-13)
+    assert {"exact", "rk4"} <= paths
 
 
 def test_varying_speed_conserves_the_trim_when_thrust_equals_drag() -> None:

@@ -76,3 +76,16 @@ def test_params_are_frozen_and_replace_validates(params: VehicleParams) -> None:
     assert params.replace(mass=110.0).mass == 110.0
     with pytest.raises(ValueError, match="mass"):
         params.replace(mass=-1.0)
+
+
+@pytest.mark.parametrize("field, value, allowed", [
+    ("depth_scale", 0.0, "> 0"), ("depth_cap", -1.0, "> 0"), ("alpha_margin", 1.0, r"in \[0, 1\)"),
+    ("alpha_weight", -0.1, ">= 0"), ("rudder_rate_weight", math.nan, ">= 0"),
+])
+def test_reward_weights_are_validated(field: str, value: float, allowed: str) -> None:
+    """A reward weight out of range is refused naming it (alpha_margin = 1 would divide by 0)."""
+    from supercav_env.params import RewardWeights
+    with pytest.raises(ValueError, match=rf"reward_weights\['{field}'\] must be finite and {allowed}"):
+        RewardWeights(**{field: value})
+    with pytest.raises(TypeError, match=rf"reward_weights\['{field}'\] must be a number"):
+        RewardWeights(**{field: "1"})

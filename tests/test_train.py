@@ -212,6 +212,31 @@ def test_resume_continues_the_run(tiny_run, tmp_path):
         train.train("ppo", timesteps=512, resume=out, progress_bar=False)
 
 
+def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
+    """A run stopped mid-training (here by a callback raising after the first checkpoint) has
+    its config.yml already, so its checkpoint resumes."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Stop(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= 256:
+                raise KeyboardInterrupt
+            return True
+
+    out = tmp_path / "cut"
+    with pytest.raises(KeyboardInterrupt):
+        train.train("ppo", timesteps=1024, n_envs=2, out=out, progress_bar=False,
+                    eval_every=10_000, checkpoint_every=256, callbacks=[Stop()])
+    assert not (out / "model.zip").exists()
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["wall_clock_s"] is None
+    train.train("ppo", timesteps=512, resume=out / "checkpoints" / "rl_model_256_steps.zip",
+                progress_bar=False, eval_every=10_000, checkpoint_every=10_000)
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["resumed_at_timesteps"] == 256 and config["total_timesteps"] >= 512
+    assert (out / "model.zip").is_file() and config["wall_clock_s"] > 0
+
+
 def test_evaluate_spec_and_object():
     ev = train.evaluate("sign_switching_pid", episodes=3, seed=0)
     assert ev["episodes"] == 3 and ev["alpha_limit_rate_mean"] == 0.0

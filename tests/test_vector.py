@@ -63,6 +63,17 @@ def test_same_trajectories_as_single_envs_across_autoresets(amplitude: float) ->
     assert ended >= 16
 
 
+def test_same_trajectories_with_the_padding_vehicles() -> None:
+    """num_envs a multiple of 512 runs with idle padding vehicles (cache-set stride): the
+    user still sees exactly num_envs vehicles, equal to single envs, across autoresets."""
+    native, sync = _pair(512)
+    assert native.unwrapped._m == 520
+    worst, ended = _compare(native, sync, 40, 1.0)
+    assert worst <= 1e-12 and ended >= 100
+    obs, infos = native.reset(seed=1, options={"reset_mask": np.arange(512) % 2 == 0})
+    assert obs.shape == (512, 7) and infos["depth"].shape == (512,)
+
+
 def test_same_trajectories_with_noise_and_at_paper_sampling() -> None:
     native, sync = _pair(4, observation_noise=0.02, control_period=0.24)
     worst, ended = _compare(native, sync, 60, 0.5)

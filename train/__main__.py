@@ -1,4 +1,4 @@
-"""Command line: ``python -m train ppo|sac|evaluate|benchmark ...`` (``--help`` on each)."""
+"""Command line: ``python -m train ppo|sac|evaluate|benchmark|sweep ...`` (``--help`` on each)."""
 
 from __future__ import annotations
 
@@ -61,11 +61,58 @@ def _parser() -> argparse.ArgumentParser:
                    help="controllers (default: all classical and the shipped agents)")
     p.add_argument("--scenario", action="append", default=None, choices=list(SCENARIOS))
     p.add_argument("--no-figures", action="store_true")
+
+    p = sub.add_parser(
+        "sweep", help="(algorithm, seed, scenario) trials on Ray Tune, then the aggregate table",
+        description="Train every (algorithm, seed, scenario) as a Ray Tune trial (the same "
+                    "training as `python -m train ppo|sac`), then evaluate each final model on "
+                    "its scenario and write the mean and 95 %% t-interval over seeds. Rerunning "
+                    "the same command on the same --out resumes an interrupted sweep. Needs "
+                    "pip install 'supercav-env[ray]'.")
+    p.add_argument("--algo", required=True, metavar="LIST",
+                   help=f"comma-separated algorithms out of {','.join(ALGOS)}, e.g. ppo,sac")
+    p.add_argument("--seeds", required=True, metavar="SEEDS",
+                   help="training seeds: a list and/or ranges, e.g. 0-9, 0,2,5 or 0-3,7")
+    p.add_argument("--scenarios", required=True, metavar="LIST",
+                   help=f"comma-separated scenarios out of {','.join(SCENARIOS)}")
+    p.add_argument("--timesteps", type=int, default=None,
+                   help="total env steps per trial (default: each algorithm's YAML n_timesteps)")
+    p.add_argument("--address", default=None,
+                   help="an existing Ray cluster: auto, HOST:PORT or ray://HOST:10001 "
+                        "(default: start a local Ray instance)")
+    p.add_argument("--out", default="runs/sweep",
+                   help="sweep folder, on storage every node sees (default runs/sweep)")
+    p.add_argument("--name", default="sweep",
+                   help="experiment name: its folder in --out and the aggregate's file names "
+                        "(default sweep)")
+    p.add_argument("--episodes", type=int, default=100,
+                   help="evaluation episodes per trial for the aggregate (default 100)")
+    p.add_argument("--eval-seed", type=int, default=0,
+                   help="seed of the first evaluation episode (default 0, the benchmark's)")
+    p.add_argument("--n-envs", type=int, default=None,
+                   help="training envs per trial (default: n_envs of the YAML)")
+    p.add_argument("--vec", choices=("dummy", "native"), default="dummy",
+                   help="vector env for n_envs > 1 (as for python -m train ppo)")
+    p.add_argument("--eval-every", type=int, default=None,
+                   help="timesteps between EvalCallback evaluations (default 50000)")
+    p.add_argument("--checkpoint-every", type=int, default=None,
+                   help="timesteps between checkpoints, the points a trial resumes from "
+                        "(default 100000)")
+    p.add_argument("--cpus-per-trial", type=float, default=1.0,
+                   help="CPUs each trial requests; trials in parallel = CPUs / this (default 1)")
+    p.add_argument("--num-cpus", type=int, default=None,
+                   help="CPUs of the local Ray instance (default: all; not with --address)")
+    p.add_argument("--max-concurrent", type=int, default=None,
+                   help="at most this many trials at once (default: as many as the CPUs fit)")
+    p.add_argument("--max-failures", type=int, default=2,
+                   help="retries of a failed trial from its latest checkpoint (default 2)")
+    p.add_argument("--quiet", action="store_true", help="no Tune progress tables")
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
     if args.command in ALGOS:
         from .training import CHECKPOINT_EVERY, EVAL_EVERY, train
         start = time.perf_counter()
@@ -102,7 +149,29 @@ def main(argv: Sequence[str] | None = None) -> int:
                   args.scenario, figures=not args.no_figures)
         print(f"benchmark runtime {time.perf_counter() - start:.1f} s")
         return 0
+    if args.command == "sweep":
+        return _sweep(parser, args)
     raise AssertionError(args.command)
+
+
+def _sweep(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    """``python -m train sweep``: bad arguments are usage errors (exit 2), a missing Ray too."""
+    from . import sweep
+    try:
+        spec = sweep.SweepSpec(
+            algos=tuple(sweep.parse_algos(args.algo)), seeds=tuple(sweep.parse_seeds(args.seeds)),
+            scenarios=tuple(sweep.parse_scenarios(args.scenarios)), timesteps=args.timesteps,
+            n_envs=args.n_envs, vec=args.vec, eval_every=args.eval_every,
+            checkpoint_every=args.checkpoint_every)
+        return sweep.sweep(spec, out=args.out, name=args.name, episodes=args.episodes,
+                           eval_seed=args.eval_seed, address=args.address, num_cpus=args.num_cpus,
+                           cpus_per_trial=args.cpus_per_trial, max_failures=args.max_failures,
+                           max_concurrent=args.max_concurrent, verbose=0 if args.quiet else 1)
+    except sweep.RayNotInstalled as exc:
+        parser.exit(2, f"{parser.prog} sweep: error: {exc}\n")
+    except ValueError as exc:
+        parser.exit(2, f"{parser.prog} sweep: error: {exc}\n")
+    return 0  # unreachable: parser.exit raises SystemExit
 
 
 if __name__ == "__main__":

@@ -120,6 +120,7 @@ def train(
     eval_every: int = EVAL_EVERY,
     checkpoint_every: int = CHECKPOINT_EVERY,
     verbose: int = 0,
+    callbacks: list[Any] | None = None,
 ) -> Path:
     """Train ``algo`` and write a run folder (see the module docstring); returns its path.
 
@@ -143,6 +144,8 @@ def train(
         progress_bar: SB3's progress bar (tqdm + rich).
         eval_every, checkpoint_every: timesteps between EvalCallback evaluations / checkpoints.
         verbose: SB3 verbosity.
+        callbacks: extra SB3 callbacks, called after the EvalCallback and the CheckpointCallback
+            at every step (`train.sweep` reports each new checkpoint to Ray Tune this way).
     """
     import torch
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
@@ -237,22 +240,15 @@ def train(
         CheckpointCallback(save_freq=max(checkpoint_every // n_envs, 1),
                            save_path=str(run_dir / "checkpoints"), name_prefix="rl_model",
                            save_vecnormalize=True, save_replay_buffer=(algo == "sac")),
+        *(callbacks or []),
     ]
-    start = time.perf_counter()
-    model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=progress_bar,
-                tb_log_name=algo, reset_num_timesteps=(resume_path is None))
-    wall = time.perf_counter() - start
-
-    model.save(run_dir / "model.zip")
-    if cfg.normalize is not None:
-        venv.save(str(run_dir / "vecnormalize.pkl"))
     config = {
         "algo": algo,
         "env_id": ENV_ID,
         "seed": seed,
         "n_envs": n_envs,
         "vec": vec_used,
-        "total_timesteps": int(model.num_timesteps),
+        "total_timesteps": cfg.n_timesteps,
         "env_kwargs": env_spec,
         "hyperparams": {k: v for k, v in hyperparams.items()},
         "seeds": {
@@ -264,8 +260,21 @@ def train(
         "resumed_at_timesteps": done if resume is not None else None,
         "command": shlex.join([Path(sys.executable).name, "-m", "train", *sys.argv[1:]])
         if Path(sys.argv[0]).parent.name == "train" else None,
-        "wall_clock_s": round(wall, 1),
+        "wall_clock_s": None,  # filled in when the run ends
     }
+    # Written before training too, so that an interrupted run's checkpoints can be resumed.
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False), "utf-8")
+    (run_dir / "versions.json").write_text(json.dumps(versions(), indent=2) + "\n", "utf-8")
+    start = time.perf_counter()
+    model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=progress_bar,
+                tb_log_name=algo, reset_num_timesteps=(resume_path is None))
+    wall = time.perf_counter() - start
+
+    model.save(run_dir / "model.zip")
+    if cfg.normalize is not None:
+        venv.save(str(run_dir / "vecnormalize.pkl"))
+    config["total_timesteps"] = int(model.num_timesteps)
+    config["wall_clock_s"] = round(wall, 1)
     (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False), "utf-8")
     (run_dir / "versions.json").write_text(json.dumps(versions(), indent=2) + "\n", "utf-8")
     venv.close()
