@@ -223,7 +223,8 @@ def _step_matrices(params: VehicleParams, control_period: float
 
     P (8, 6 + n_sub): z ↦ the state [y, θ, α, ω, k, G] one period later (first 6 columns)
     and α at each of the n_sub sub-step ends (the rest), in the linear regime;
-    E_s, E_b (8, 8): one sub-step in the linear regime and in the fins-lost regime.
+    E_s_pow (n_sub + 1, 8, 8): j sub-steps in the linear regime (E_s_pow[1] is one);
+    E_b (8, 8): one sub-step in the fins-lost regime.
     """
     n_sub = max(1, math.ceil(control_period / MAX_SUBSTEP - 1e-9))
     h = control_period / n_sub
@@ -237,7 +238,10 @@ def _step_matrices(params: VehicleParams, control_period: float
         rows.append(E[ALPHA])
     E_full = scipy.linalg.expm(M * control_period)  # exact at the period, not the product
     P = np.ascontiguousarray(np.vstack([E_full[:6], np.array(rows)]).T)
-    out = (P, np.ascontiguousarray(E_s.T), np.ascontiguousarray(E_b.T))
+    powers = [np.eye(8)]
+    for _ in range(n_sub):
+        powers.append(powers[-1] @ E_s.T)
+    out = (P, np.ascontiguousarray(np.array(powers)), np.ascontiguousarray(E_b.T))
     for m in out:
         m.setflags(write=False)
     return (*out, n_sub)
@@ -286,7 +290,7 @@ _BLOCK = 256
 
 @numba.njit(cache=True)
 def _step_kernel(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: np.ndarray,
-                 E_s: np.ndarray, E_b: np.ndarray, limit: float, mode: int, hold: np.ndarray,
+                 E_s_pow: np.ndarray, E_b: np.ndarray, limit: float, mode: int, hold: np.ndarray,
                  new: np.ndarray, peak: np.ndarray) -> None:
     """Advance each vehicle (column of ``state``) one period into ``new``; its peak |α| into
     ``peak``. mode 0: the exact linear map only; 1: the linear map, then the switched path where
@@ -294,26 +298,30 @@ def _step_kernel(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: n
     vehicles left as they are (peak = |α|).
 
     The linear map runs over blocks of vehicles, one column of P at a time, each element summed
-    in the same order whatever N is (a vehicle alone and in a batch get the same bits)."""
+    in the same order whatever N is (a vehicle alone and in a batch get the same bits). The
+    switched path starts at the first sub-step whose end leaves ±α_S: the sub-steps before it
+    are linear, taken at once by E_s_pow."""
     n = state.shape[1]
     m = PT.shape[1]
     n_sub = m - 6
     al, v = state[ALPHA], state[SPEED]
     Z = np.empty((8, _BLOCK))  # the block's inputs z = [y, θ, α, ω, k, G, k_c, k_G]
     out = np.empty(_BLOCK)
+    first = np.empty(_BLOCK, dtype=np.int64)  # first sub-step that leaves ±α_S (n_sub: none)
     z = np.empty(8)
     work = np.empty((2, 8))
     held = hold.shape[0] > 0
     for i0 in range(0, n, _BLOCK):
         nb = min(_BLOCK, n - i0)
+        for r in range(6):
+            Z[r, :nb] = state[r, i0:i0 + nb]
+        Z[6, :nb] = command[i0:i0 + nb]
+        Z[7, :nb] = rate[i0:i0 + nb]
+        pk = peak[i0:i0 + nb]
+        for i in range(nb):
+            pk[i] = abs(Z[ALPHA, i])  # a vehicle already beyond α_S switches from the start
+            first[i] = 0 if (mode == 2 or (mode == 1 and pk[i] > limit)) else n_sub
         if mode != 2:
-            for r in range(6):
-                Z[r, :nb] = state[r, i0:i0 + nb]
-            Z[6, :nb] = command[i0:i0 + nb]
-            Z[7, :nb] = rate[i0:i0 + nb]
-            pk = peak[i0:i0 + nb]
-            for i in range(nb):
-                pk[i] = abs(Z[ALPHA, i])
             for j in range(m):
                 p0, p1, p2, p3 = PT[0, j], PT[1, j], PT[2, j], PT[3, j]
                 p4, p5, p6, p7 = PT[4, j], PT[5, j], PT[6, j], PT[7, j]
@@ -323,44 +331,72 @@ def _step_kernel(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: n
                 if j < 6:
                     new[j, i0:i0 + nb] = out[:nb]
                 else:
+                    s = j - 6
                     for i in range(nb):
-                        pk[i] = max(pk[i], abs(out[i]))
-        for i in range(i0, i0 + nb):
-            new[6, i] = v[i]
-            if held and hold[i]:
+                        a = abs(out[i])
+                        if mode == 0:
+                            if a > pk[i]:
+                                pk[i] = a
+                        elif s < first[i]:
+                            if a > limit:
+                                first[i] = s
+                            elif a > pk[i]:
+                                pk[i] = a
+        for i in range(nb):
+            ii = i0 + i
+            new[6, ii] = v[ii]
+            if held and hold[ii]:
                 for r in range(7):
-                    new[r, i] = state[r, i]
-                peak[i] = abs(al[i])
-            elif mode == 2 or (mode == 1 and peak[i] > limit):
+                    new[r, ii] = state[r, ii]
+                pk[i] = abs(al[ii])
+            elif first[i] < n_sub and mode != 0:
+                for c in range(8):
+                    z[c] = Z[c, i]
+                pk[i] = max(pk[i], _switched_from(z, E_s_pow, E_b, first[i], n_sub, limit,
+                                                  work))
                 for r in range(6):
-                    z[r] = state[r, i]
-                z[6] = command[i]
-                z[7] = rate[i]
-                peak[i] = _switched_substeps(z, E_s, E_b, n_sub, limit, work)
-                for r in range(6):
-                    new[r, i] = z[r]
+                    new[r, ii] = z[r]
 
 
 @numba.njit(cache=True)
-def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray, E_s: np.ndarray,
-                 E_b: np.ndarray, limit: float) -> float:
+def _switched_from(z: np.ndarray, E_s_pow: np.ndarray, E_b: np.ndarray, first: int, n_sub: int,
+                   limit: float, work: np.ndarray) -> float:
+    """z (8,) through the linear sub-steps before ``first`` at once, then the switched path
+    for the remaining n_sub − first; z is updated in place. Returns the peak |α| of the
+    switched part (from the start of sub-step ``first``)."""
+    if first > 0:
+        _row_times(z, E_s_pow[first], work[0])
+        for j in range(8):
+            z[j] = work[0, j]
+    return _switched_substeps(z, E_s_pow[1], E_b, n_sub - first, limit, work)
+
+
+@numba.njit(cache=True)
+def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray,
+                 E_s_pow: np.ndarray, E_b: np.ndarray, limit: float) -> float:
     """``_step_kernel`` (mode 1) for one vehicle whose state is w[0:7], updated in place; the
     same expressions in the same order, so the same bits. Returns the peak |α|."""
     m = PT.shape[1]
+    n_sub = m - 6
     y, th, al, om, k, g = w[0], w[1], w[2], w[3], w[4], w[5]
     new = np.empty(8)
     peak = abs(al)
+    first = 0 if peak > limit else n_sub  # already beyond α_S: switched from the start
     for j in range(m):
         a = (y * PT[0, j] + th * PT[1, j] + al * PT[2, j] + om * PT[3, j] + k * PT[4, j]
              + g * PT[5, j] + command * PT[6, j] + rate * PT[7, j])
         if j < 6:
             new[j] = a
-        elif abs(a) > peak:
-            peak = abs(a)
-    if peak > limit:
+        elif j - 6 < first:
+            if abs(a) > limit:
+                first = j - 6
+            elif abs(a) > peak:
+                peak = abs(a)
+    if first < n_sub:
         new[0], new[1], new[2], new[3], new[4], new[5] = y, th, al, om, k, g
         new[6], new[7] = command, rate
-        peak = _switched_substeps(new, E_s, E_b, m - 6, limit, np.empty((2, 8)))
+        peak = max(peak, _switched_from(new, E_s_pow, E_b, first, n_sub, limit,
+                                        np.empty((2, 8))))
     for j in range(6):
         w[j] = new[j]
     return peak
@@ -382,7 +418,8 @@ class Plant:
         self.params = params
         self.control_period = float(control_period)
         self.coefficients = coefficients(params)
-        self._PT, self._E_s, self._E_b, self._n_sub = _step_matrices(params, self.control_period)
+        self._PT, self._E_s_pow, self._E_b, self._n_sub = _step_matrices(
+            params, self.control_period)
         self.ramp = weight_ramp(params)
         self._exact_ok = params.servo == "lag" and params.speed_model == "constant"
         self.thrust = WeightRamp(params.thrust)  # piecewise-constant T(t): its ``rate`` is T
@@ -456,7 +493,7 @@ class Plant:
         peak = np.empty(command.shape)
         mode = {"exact": 0, "auto": 1, "switched": 2}[method]
         _step_kernel(state, np.ascontiguousarray(command, dtype=float), rate, self._PT,
-                     self._E_s, self._E_b, self.params.alpha_limit, mode,
+                     self._E_s_pow, self._E_b, self.params.alpha_limit, mode,
                      _NO_HOLD if hold is None else hold, new, peak)
         if rk is not None and rk.any():
             idx = np.flatnonzero(rk)

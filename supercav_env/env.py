@@ -412,7 +412,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         obs = np.empty((1, len(OBSERVATION_NAMES)), dtype=np.float32)
         if fast:
             (reward, cause, truncated, peak, command, r_depth, r_alpha, r_rate, r_end,
-             finite) = step_one_kernel(w, plant._PT, plant._E_s, plant._E_b, task.consts, a,
+             finite) = step_one_kernel(w, plant._PT, plant._E_s_pow, plant._E_b, task.consts, a,
                                        plant.ramp.rate_one(time), obs)
             if not finite:
                 raise FloatingPointError(f"the physics produced a non-finite state {w[:N_STATE]}")

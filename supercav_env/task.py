@@ -308,7 +308,7 @@ def _task_kernel(state: np.ndarray, peak: np.ndarray, action: np.ndarray, comman
 
 
 @numba.njit(cache=True)
-def step_one_kernel(w: np.ndarray, PT: np.ndarray, E_s: np.ndarray, E_b: np.ndarray,
+def step_one_kernel(w: np.ndarray, PT: np.ndarray, E_s_pow: np.ndarray, E_b: np.ndarray,
                     c: np.ndarray, action: float, rate: float, obs: np.ndarray
                     ) -> tuple[float, int, bool, float, float, float, float, float, float, bool]:
     """One vehicle's whole step in the linear-capable configuration (the single env's path):
@@ -320,7 +320,7 @@ def step_one_kernel(w: np.ndarray, PT: np.ndarray, E_s: np.ndarray, E_b: np.ndar
     """
     command = c[_C_K0] + action * c[_C_KAUTH]
     limit = c[_C_ALPHA_LIMIT]
-    pk = dynamics._physics_one(w, command, rate, PT, E_s, E_b, limit)
+    pk = dynamics._physics_one(w, command, rate, PT, E_s_pow, E_b, limit)
     n = int(w[9]) + 1
     depth = -w[0]
     target = w[10]

@@ -294,3 +294,14 @@ def test_native_vector_env_trains(tmp_path):
     assert config["vec"] == "native" and config["total_timesteps"] == 512
     with pytest.raises(ValueError, match="vec must be one of"):
         train.train("ppo", timesteps=512, vec="subproc", out=tmp_path / "bad")
+
+
+def test_shipped_agent_follows_the_env_control_period():
+    """As a classical controller is designed for the env it is given, "ppo" at the paper's
+    240 ms is the shipped agent trained at 240 ms; an agent without one warns."""
+    from train.policies import AGENTS_DIR, shipped_folder
+    assert shipped_folder("ppo", gym.make("SupercavDepth-v0")) == AGENTS_DIR / "ppo"
+    slow = gym.make("SupercavDepth-v0", control_period=0.24)
+    assert shipped_folder("ppo", slow) == AGENTS_DIR / "ppo_240ms"
+    with pytest.warns(UserWarning, match="trained at a 0.02 s control period, the env runs at 0.24"):
+        assert shipped_folder("sac", slow) == AGENTS_DIR / "sac"

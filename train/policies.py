@@ -11,7 +11,10 @@ spec                        policy
 ``trim_hold``               `baselines.TrimHold` (rudder at k_0)
 ``lqi``, ``mpc``            `baselines.LQI` (discrete LQR with integral action), `baselines.LinearMPC`
                             (constrained MPC, |α| ≤ 0.9 α_S), where baselines provides them
-``ppo``, ``sac``            the shipped agents in ``train/agents/{ppo,sac}/``
+``ppo``, ``sac``            the shipped agents in ``train/agents/{ppo,sac}/``; with ``env`` at
+                            another control period, the shipped agent trained at that period
+                            (``train/agents/ppo_240ms/`` for the paper's 240 ms), as a classical
+                            controller is designed for the env it is given
 ``ppo=PATH``, ``sac=PATH``  a run folder of ``python -m train ppo|sac`` (or its ``model.zip``,
                             or a checkpoint ``.zip`` beside its ``*_vecnormalize_*`` file), or
                             an rl-zoo3 log folder (``logs/ppo/SupercavDepth-v0_1``)
@@ -108,6 +111,37 @@ def resolve_run(path: str | Path) -> tuple[Path, Path | None]:
     return model, (norm if norm.is_file() else None)
 
 
+def _training_period(folder: Path) -> float:
+    """The control period (s) a run folder was trained at (its config.yml; default 0.02 s)."""
+    import yaml
+
+    from supercav_env.params import CONTROL_PERIOD
+    config = folder / "config.yml"
+    if not config.is_file():
+        return CONTROL_PERIOD
+    kwargs = (yaml.safe_load(config.read_text("utf-8")) or {}).get("env_kwargs") or {}
+    return float(kwargs.get("control_period") or CONTROL_PERIOD)
+
+
+def shipped_folder(name: str, env: gym.Env | None = None) -> Path:
+    """The shipped agent folder for ``name`` and ``env``'s control period: ``agents/NAME`` if it
+    was trained at that period, else ``agents/NAME_<ms>ms`` where that exists (else
+    ``agents/NAME``, with a warning that the agent runs outside its training period)."""
+    folder = AGENTS_DIR / name
+    if env is None:
+        return folder
+    period = float(env.unwrapped.control_period)
+    if abs(_training_period(folder) - period) < 1e-12:
+        return folder
+    other = AGENTS_DIR / f"{name}_{round(period * 1000)}ms"
+    if (other / "model.zip").is_file() and abs(_training_period(other) - period) < 1e-12:
+        return other
+    import warnings
+    warnings.warn(f"shipped agent {name!r} was trained at a {_training_period(folder)} s control "
+                  f"period, the env runs at {period} s", stacklevel=3)
+    return folder
+
+
 def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Policy:
     """An `SB3Policy` from a run folder or model file (see `resolve_run`)."""
     if algo not in ALGOS:
@@ -143,7 +177,7 @@ def load_policy(spec: str, env: gym.Env | None = None) -> Any:
             raise ValueError(f"spec {spec!r}: a trained run is 'ppo=PATH' or 'sac=PATH'")
         return load_agent(name, path, env)
     if name in SHIPPED:
-        folder = AGENTS_DIR / name
+        folder = shipped_folder(name, env)
         if not (folder / "model.zip").is_file():
             raise FileNotFoundError(f"spec {spec!r}: no shipped agent in {folder}; train one with "
                                     f"`python -m train {name} --out {folder}`")
