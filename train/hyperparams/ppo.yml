@@ -4,7 +4,9 @@
 # train/agents/README.md for the reward_weights dict).
 SupercavDepth-v0:
   n_envs: 8
-  n_timesteps: !!float 1e6
+  # 2M steps: at 1M the agents (seeds 0-3) either lost to the PID on the nominal vehicle or
+  # ended some randomised episodes at the α-limit; at 2M seed 1 does neither (agents/README.md).
+  n_timesteps: !!float 2e6
   policy: 'MlpPolicy'
   # VecNormalize: reward only. The observation is already scaled to order one by the env; running
   # observation statistics (dominated by the early, wild episodes) made the policy coarse

@@ -3,14 +3,14 @@ env_id: SupercavDepth-v0
 seed: 1
 n_envs: 8
 vec: dummy
-total_timesteps: 1001472
+total_timesteps: 2000896
 env_kwargs:
   reward_weights:
     alpha_margin: 0.8
   domain_randomization: true
 hyperparams:
   n_envs: 8
-  n_timesteps: 1000000.0
+  n_timesteps: 2000000
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   n_steps: 256
@@ -33,6 +33,6 @@ seeds:
   eval_callback_env: 900001
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 1 --env-kwargs domain_randomization=true --out
-  /tmp/dr1 --no-progress-bar
-wall_clock_s: 398.7
+command: python -m train ppo --seed 1 --timesteps 2000000 --out /work/exp/final_s1
+  --no-progress-bar --checkpoint-every 500000
+wall_clock_s: 767.9
