@@ -66,7 +66,7 @@ def _parser() -> argparse.ArgumentParser:
         "sweep", help="(algorithm, seed, scenario) trials on Ray Tune, then the aggregate table",
         description="Train every (algorithm, seed, scenario) as a Ray Tune trial (the same "
                     "training as `python -m train ppo|sac`), then evaluate each final model on "
-                    "its scenario and write the mean and 95 %% t-interval over seeds. Rerunning "
+                    "its scenario and write the mean and 95 % t-interval over seeds. Rerunning "
                     "the same command on the same --out resumes an interrupted sweep. Needs "
                     "pip install 'supercav-env[ray]'.")
     p.add_argument("--algo", required=True, metavar="LIST",
