@@ -218,7 +218,7 @@ def _augmented_generator(params: VehicleParams, beyond: bool = False) -> np.ndar
 
 @functools.lru_cache(maxsize=64)
 def _step_matrices(params: VehicleParams, control_period: float
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Matrices of one period for a configuration, all acting on rows z (N, 8) from the right.
 
     P (8, 6 + n_sub): z ↦ the state [y, θ, α, ω, k, G] one period later (first 6 columns)
@@ -231,20 +231,16 @@ def _step_matrices(params: VehicleParams, control_period: float
     M = _augmented_generator(params)
     E_s = scipy.linalg.expm(M * h)
     E_b = scipy.linalg.expm(_augmented_generator(params, beyond=True) * h)
-    rows = []
-    E = np.eye(8)
-    for _ in range(n_sub):
-        E = E_s @ E
-        rows.append(E[ALPHA])
-    E_full = scipy.linalg.expm(M * control_period)  # exact at the period, not the product
-    P = np.ascontiguousarray(np.vstack([E_full[:6], np.array(rows)]).T)
-    powers = [np.eye(8)]
+    powers = [np.eye(8)]  # (E_s^j)^T: j sub-steps on rows z
     for _ in range(n_sub):
         powers.append(powers[-1] @ E_s.T)
+    E_full = scipy.linalg.expm(M * control_period)  # exact at the period, not the product
+    alpha_samples = [E[:, ALPHA] for E in powers[1:]]  # α at each sub-step end
+    P = np.ascontiguousarray(np.vstack([E_full[:6], np.array(alpha_samples)]).T)
     out = (P, np.ascontiguousarray(np.array(powers)), np.ascontiguousarray(E_b.T))
     for m in out:
         m.setflags(write=False)
-    return (*out, n_sub)
+    return out
 
 
 # --- compiled kernels of the linear and switched paths (numba; one implementation for the single
@@ -403,6 +399,7 @@ def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray,
 
 
 _NO_HOLD = np.zeros(0, dtype=np.bool_)
+_KERNEL_MODES = {"exact": 0, "auto": 1, "switched": 2}  # Plant.step method → _step_kernel mode
 
 
 class Plant:
@@ -418,13 +415,11 @@ class Plant:
         self.params = params
         self.control_period = float(control_period)
         self.coefficients = coefficients(params)
-        self._PT, self._E_s_pow, self._E_b, self._n_sub = _step_matrices(
-            params, self.control_period)
+        self._PT, self._E_s_pow, self._E_b = _step_matrices(params, self.control_period)
         self.ramp = weight_ramp(params)
         self._exact_ok = params.servo == "lag" and params.speed_model == "constant"
         self.thrust = WeightRamp(params.thrust)  # piecewise-constant T(t): its ``rate`` is T
         self._n_rk4 = max(1, math.ceil(self.control_period / MAX_SUBSTEP - 1e-9))
-        self._alpha_limit = params.alpha_limit
         A4, B4 = state_matrices(params, servo=False)
         c = self.coefficients
         self._rk4_model = (A4, B4[:, 0].copy(), B4[:, 1].copy(),
@@ -491,7 +486,7 @@ class Plant:
                 rk &= ~hold
         new = np.empty_like(state)
         peak = np.empty(command.shape)
-        mode = {"exact": 0, "auto": 1, "switched": 2}[method]
+        mode = _KERNEL_MODES[method]
         _step_kernel(state, np.ascontiguousarray(command, dtype=float), rate, self._PT,
                      self._E_s_pow, self._E_b, self.params.alpha_limit, mode,
                      _NO_HOLD if hold is None else hold, new, peak)

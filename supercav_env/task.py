@@ -59,11 +59,6 @@ class Task:
         scale = np.array([0.5, 1.0, p.alpha_limit, p.alpha_limit, 0.5, p.rudder_authority, 1.0])
         offset = np.array([0.0, 0.0, 0.0, 0.0, 0.0, float(k_0), 0.0])
         object.__setattr__(self, "obs_scale", scale)
-        object.__setattr__(self, "_scale_list", scale.tolist())
-        object.__setattr__(self, "_scale_col", scale[:, None])
-        object.__setattr__(self, "_offset_col", offset[:, None])
-        object.__setattr__(self, "_alpha_limit", p.alpha_limit)
-        object.__setattr__(self, "_body_radius", p.body_radius)
         object.__setattr__(self, "obs_offset", offset)
         w = self.reward_weights
         dt_ratio = self.control_period / REFERENCE_PERIOD

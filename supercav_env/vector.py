@@ -12,7 +12,7 @@ from gymnasium.vector.utils import batch_space
 from .dynamics import ALPHA, N_STATE, OMEGA, RUDDER, SPEED, THETA, WEIGHT, Y
 from .env import SupercavDepthEnv, start_state
 from .params import OBSERVATION_BOUND
-from .task import INFO_ROWS, REWARD_TERMS, TERMINATION_CAUSES
+from .task import INFO_ROWS, N_INFO_ROWS, REWARD_TERMS, TERMINATION_CAUSES
 
 _CAUSES = np.array([None, *TERMINATION_CAUSES], dtype=object)  # index cause + 1
 _BLOCK = 64  # starts drawn ahead per vehicle (see _start_draws)
@@ -154,10 +154,11 @@ class SupercavDepthVectorEnv(VectorEnv):
         return np.clip(obs + self.observation_noise * noise, -OBSERVATION_BOUND,
                        OBSERVATION_BOUND).astype(np.float32)
 
-    def _infos_from(self, info: np.ndarray, cause: np.ndarray) -> dict[str, Any]:
-        """Batched infos of a step as views of the step's fresh info array (one per step),
-        each key followed by its ``_key`` mask as ``SyncVectorEnv`` lays them out."""
-        mask = self._all
+    def _infos_from(self, info: np.ndarray, cause: np.ndarray,
+                    mask: np.ndarray | None = None) -> dict[str, Any]:
+        """Batched infos as views of one fresh info array (task.INFO_ROWS then REWARD_TERMS),
+        each key followed by its ``_key`` mask (default all) as ``SyncVectorEnv`` lays them out."""
+        mask = self._all if mask is None else mask
         infos: dict[str, Any] = {}
         for j, key in enumerate(INFO_ROWS):
             infos[key] = info[j]
@@ -172,27 +173,22 @@ class SupercavDepthVectorEnv(VectorEnv):
         infos["_reward_terms"] = mask
         return infos
 
-    def _infos(self, command: np.ndarray, peak: np.ndarray, cause: np.ndarray,
-               terms: dict[str, np.ndarray], mask: np.ndarray | None = None) -> dict[str, Any]:
+    def _reset_infos(self, mask: np.ndarray | None = None) -> dict[str, Any]:
+        """Infos of a reset (every vehicle at its current state: a fresh start where reset,
+        nothing earned, not ended), in the layout of a step's."""
         n = self.num_envs
         s = self._state[:, :n]
-        target = self._target if np.ndim(self._target) == 0 else self._target[:n]
-        values = {
-            "depth": -s[Y], "depth_error": -s[Y] - target, "alpha": s[ALPHA].copy(),
-            "alpha_peak": peak, "theta": s[THETA].copy(), "omega": s[OMEGA].copy(),
-            "rudder": s[RUDDER].copy(), "rudder_command": command, "weight": s[WEIGHT].copy(),
-            "speed": s[SPEED].copy(), "time": self._steps[:n] * self.control_period,
-            "termination": _CAUSES[cause + 1], "reward_terms": terms,
-        }
-        if mask is None:
-            mask = self._all
-        infos: dict[str, Any] = {}
-        for key, value in values.items():
-            if key == "reward_terms":
-                value = {**value, **{f"_{k}": mask for k in value}}
-            infos[key] = value
-            infos[f"_{key}"] = mask
-        return infos
+        info = np.zeros((N_INFO_ROWS, n))
+        row = dict(zip(INFO_ROWS, info))
+        row["depth"][:] = -s[Y]
+        row["depth_error"][:] = row["depth"] - (
+            self._target if np.ndim(self._target) == 0 else self._target[:n])
+        row["alpha"][:], row["alpha_peak"][:] = s[ALPHA], np.abs(s[ALPHA])
+        row["theta"][:], row["omega"][:] = s[THETA], s[OMEGA]
+        row["rudder"][:] = row["rudder_command"][:] = s[RUDDER]
+        row["weight"][:], row["speed"][:] = s[WEIGHT], s[SPEED]
+        row["time"][:] = self._steps[:n] * self.control_period
+        return self._infos_from(info, np.full(n, -1), mask)
 
     def _partial_reset(self, mask: np.ndarray, seed: Any, options: dict[str, Any] | None
                        ) -> tuple[np.ndarray, dict[str, Any]]:
@@ -217,13 +213,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._reset_rows(rows)
         self._target = self.task.target_at(self._steps * self.control_period)
         self._prev_done[rows] = False
-        obs = self._observe(rows)
-        zero = np.zeros(self.num_envs)
-        terms = {k: zero.copy() for k in ("depth", "alpha", "rudder_rate", "termination")}
-        n = self.num_envs
-        infos = self._infos(self._state[RUDDER, :n].copy(), np.abs(self._state[ALPHA, :n]),
-                            np.full(n, -1), terms, mask)
-        return obs, infos
+        return self._observe(rows), self._reset_infos(mask)
 
     def _stack(self, infos: list[dict[str, Any]], mask: np.ndarray | None = None
                ) -> dict[str, Any]:
@@ -306,13 +296,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._target = self.task.target_at(self._steps * self.control_period)
         self._prev_done[:] = False
         self._prev_done[n:] = True
-        zero = np.zeros(n)
-        terms = {"depth": zero, "alpha": zero.copy(), "rudder_rate": zero.copy(),
-                 "termination": zero.copy()}
-        obs = self._observe()
-        infos = self._infos(self._state[RUDDER, :n].copy(), np.abs(self._state[ALPHA, :n]),
-                            np.full(n, -1), terms)
-        return obs, infos
+        return self._observe(), self._reset_infos()
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                  np.ndarray, dict[str, Any]]:

@@ -261,24 +261,32 @@ def test_training_env_kwargs_of_the_scenarios():
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_checkpoint_config_matches_train_and_resumes(algo, tmp_path):
-    """The config.yml a trial's mid-run checkpoints carry is what train() writes for the same
-    arguments, and train(resume=) continues from such a checkpoint (what a retried or resumed
-    trial does), without Ray."""
+    """A trial's mid-run checkpoints carry the run folder's config.yml, which train() writes
+    before it trains, and train(resume=) continues from such a checkpoint (what a retried or
+    resumed trial does), without Ray."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
     from train.training import train
+
+    class Stop(BaseCallback):  # interrupt after the first checkpoint, as a killed trial
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= 32:
+                raise KeyboardInterrupt
+            return True
+
     env_kwargs = sweep.training_env_kwargs("randomised")
-    run = train(algo, timesteps=64, seed=3, n_envs=1, env_kwargs=env_kwargs, out=tmp_path / "run",
-                progress_bar=False, eval_every=10_000, checkpoint_every=32)
+    run = tmp_path / "run"
+    with pytest.raises(KeyboardInterrupt):
+        train(algo, timesteps=64, seed=3, n_envs=1, env_kwargs=env_kwargs, out=run,
+              progress_bar=False, eval_every=10_000, checkpoint_every=32, callbacks=[Stop()])
     written = yaml.safe_load((run / "config.yml").read_text("utf-8"))
-    carried = sweep.resume_config(algo, 3, 64, 1, env_kwargs)
-    for key in ("algo", "seed", "n_envs", "env_kwargs", "hyperparams"):
-        assert carried[key] == written[key], key
+    assert sweep._finished_run(run, 64) is None  # mid-run: not taken for a finished trial
 
     ckpt = tmp_path / "tune_checkpoint"  # the layout the trial's TuneCheckpointReport writes
     (ckpt / "checkpoints").mkdir(parents=True)
     for f in (run / "checkpoints").glob("rl_model_*32_steps*"):
         shutil.copy(f, ckpt / "checkpoints" / f.name)
-    (ckpt / "config.yml").write_text(yaml.safe_dump(sweep.resume_config(algo, 3, 96, 1,
-                                                                        env_kwargs)), "utf-8")
+    shutil.copy(run / "config.yml", ckpt / "config.yml")
     resumed = train(algo, timesteps=96, out=tmp_path / "resumed", progress_bar=False,
                     resume=ckpt / "checkpoints" / "rl_model_32_steps.zip", eval_every=10_000)
     config = yaml.safe_load((resumed / "config.yml").read_text("utf-8"))

@@ -209,25 +209,6 @@ def total_timesteps(algo: str, timesteps: int | None) -> int:
     return parse_hyperparams(load_hyperparams(algo)).n_timesteps
 
 
-def resume_config(algo: str, seed: int, timesteps: int, n_envs: int | None,
-                  env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
-    """The part of a run folder's ``config.yml`` that ``train(resume=...)`` reads (algo,
-    hyperparameters, env kwargs, n_envs, seed), as `train.training.train` builds it for these
-    arguments. `train.training.train` writes ``config.yml`` only at the end of a run, so every
-    mid-run checkpoint of a trial carries this one."""
-    from .config import build_env_kwargs, load_hyperparams, parse_hyperparams, plain_env_kwargs
-    hyperparams = load_hyperparams(algo)
-    env_spec = {**(hyperparams.get("env_kwargs") or {}), **env_kwargs}
-    if env_spec:
-        hyperparams["env_kwargs"] = env_spec
-    hyperparams["n_timesteps"] = int(timesteps)
-    if n_envs is not None:
-        hyperparams["n_envs"] = int(n_envs)
-    return {"algo": algo, "seed": int(seed), "n_envs": parse_hyperparams(hyperparams).n_envs,
-            "env_kwargs": plain_env_kwargs(build_env_kwargs(env_spec)),
-            "hyperparams": hyperparams}
-
-
 # --- the trial (runs in a Ray worker) --------------------------------------------------------------
 def _finished_run(run_dir: Path, timesteps: int) -> dict[str, Any] | None:
     """The config.yml of a run folder that `train.training.train` completed to ``timesteps``."""
@@ -236,7 +217,8 @@ def _finished_run(run_dir: Path, timesteps: int) -> dict[str, Any] | None:
     if not (path.is_file() and (run_dir / "model.zip").is_file()):
         return None
     config = yaml.safe_load(path.read_text("utf-8"))
-    return config if int(config.get("total_timesteps", 0)) >= timesteps else None
+    done = config.get("wall_clock_s") is not None  # train() fills it in when the run ends
+    return config if done and int(config.get("total_timesteps") or 0) >= timesteps else None
 
 
 def _link_or_copy(src: Path, dst: Path) -> None:
@@ -248,10 +230,10 @@ def _link_or_copy(src: Path, dst: Path) -> None:
 
 
 def _report_callback(run_dir: Path, save_freq_timesteps: int, timesteps: int,
-                     config_yml: dict[str, Any], on_report: Callable[[], None]) -> Any:
+                     on_report: Callable[[], None]) -> Any:
     """An SB3 callback that reports every new CheckpointCallback save (below ``timesteps``) to
-    Tune, with the run config ``train(resume=)`` needs."""
-    import yaml
+    Tune, with the run folder's config.yml (written by `train.training.train` before it trains),
+    which ``train(resume=)`` reads."""
     from ray import tune
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -274,8 +256,7 @@ def _report_callback(run_dir: Path, save_freq_timesteps: int, timesteps: int,
                              f"rl_model_replay_buffer_{steps}_steps.pkl"):
                     if (run_dir / "checkpoints" / name).is_file():
                         _link_or_copy(run_dir / "checkpoints" / name, tmp / "checkpoints" / name)
-                (tmp / "config.yml").write_text(yaml.safe_dump(config_yml, sort_keys=False),
-                                                "utf-8")
+                _link_or_copy(run_dir / "config.yml", tmp / "config.yml")
                 (tmp / STATE_FILE).write_text(json.dumps({"timesteps": steps, "done": False}))
                 tune.report({"timesteps": steps, "done": False},
                             checkpoint=tune.Checkpoint.from_directory(str(tmp)))
@@ -312,9 +293,7 @@ def run_trial(config: dict[str, Any]) -> None:
     finished = _finished_run(run_dir, timesteps)
     if finished is None:
         checkpoint = tune.get_checkpoint()
-        callback = _report_callback(
-            run_dir, checkpoint_every, timesteps,
-            resume_config(algo, seed, timesteps, config["n_envs"], env_kwargs), inject_failure)
+        callback = _report_callback(run_dir, checkpoint_every, timesteps, inject_failure)
         kwargs = dict(timesteps=timesteps, seed=seed, n_envs=config["n_envs"],
                       env_kwargs=env_kwargs, out=run_dir, vec=config["vec"], progress_bar=False,
                       eval_every=config["eval_every"] or EVAL_EVERY,

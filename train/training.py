@@ -248,7 +248,7 @@ def train(
         "seed": seed,
         "n_envs": n_envs,
         "vec": vec_used,
-        "total_timesteps": cfg.n_timesteps,
+        "total_timesteps": done,  # so far; the final count when the run ends
         "env_kwargs": env_spec,
         "hyperparams": {k: v for k, v in hyperparams.items()},
         "seeds": {
