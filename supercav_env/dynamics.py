@@ -216,6 +216,33 @@ def _augmented_generator(params: VehicleParams, beyond: bool = False) -> np.ndar
     return M
 
 
+_STATE_INPUTS = ((0, 1, 2, 3, 4, 5, 6, 7), (1, 2, 3, 4, 5, 6, 7), (2, 3, 4, 5, 6, 7),
+                 (2, 3, 4, 5, 6, 7), (4, 6), (5, 7))
+"""The inputs z_k (rows of P) each state output (column of P) depends on, by the model: nothing
+depends on y and only y on θ (eqs. 5-7); the servo lag gives k from k and k_c alone, the ramp G
+from G and k_G alone. The α samples depend on α, ω, k, G, k_c, k_G, like the α column."""
+
+
+def _impose_structure(P: np.ndarray) -> None:
+    """Set the entries of P (acting on rows z from the right) outside the model's structure to
+    exact zeros: columns 0-5 by ``_STATE_INPUTS``, the α samples (columns 6.. of the period
+    matrix) like α, and for the 8 × 8 sub-step maps k_c and k_G (columns 6, 7) constant. The
+    matrix exponential leaves round-off there (|entry| ≤ 1e-12 relative to its column); the
+    kernels skip those terms, so P must hold exact zeros to keep them equal to z @ P."""
+    for j in range(P.shape[1]):
+        if j < 6:
+            inputs = _STATE_INPUTS[j]
+        elif P.shape[1] == 8:  # a sub-step map: k_c, k_G carried over
+            inputs = (j,)
+        else:
+            inputs = _STATE_INPUTS[ALPHA]
+        outside = np.setdiff1d(np.arange(8), inputs)
+        scale = np.abs(P[:, j]).max()
+        if np.abs(P[outside, j]).max(initial=0.0) > 1e-12 * scale:
+            raise AssertionError(f"P[:, {j}] is not of the model's structure: {P[:, j]}")
+        P[outside, j] = 0.0
+
+
 @functools.lru_cache(maxsize=64)
 def _step_matrices(params: VehicleParams, control_period: float
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -234,10 +261,14 @@ def _step_matrices(params: VehicleParams, control_period: float
     powers = [np.eye(8)]  # (E_s^j)^T: j sub-steps on rows z
     for _ in range(n_sub):
         powers.append(powers[-1] @ E_s.T)
+    E_bT = np.array(E_b.T)
+    for E in (*powers, E_bT):
+        _impose_structure(E)
     E_full = scipy.linalg.expm(M * control_period)  # exact at the period, not the product
     alpha_samples = [E[:, ALPHA] for E in powers[1:]]  # α at each sub-step end
     P = np.ascontiguousarray(np.vstack([E_full[:6], np.array(alpha_samples)]).T)
-    out = (P, np.ascontiguousarray(np.array(powers)), np.ascontiguousarray(E_b.T))
+    _impose_structure(P)
+    out = (P, np.ascontiguousarray(np.array(powers)), np.ascontiguousarray(E_bT))
     for m in out:
         m.setflags(write=False)
     return out
@@ -246,13 +277,29 @@ def _step_matrices(params: VehicleParams, control_period: float
 # --- compiled kernels of the linear and switched paths (numba; one implementation for the single
 # env, the vector env and Plant.step) -------------------------------------------------------------
 @numba.njit(cache=True, inline="always")
+def _dot6(al: float, om: float, k: float, g: float, kc: float, kg: float, p2: float, p3: float,
+          p4: float, p5: float, p6: float, p7: float) -> float:
+    """One output that depends on [α, ω, k, G, k_c, k_G] (α, ω and every α sample), the terms
+    in this order in every kernel."""
+    return al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7
+
+
+@numba.njit(cache=True, inline="always")
 def _row_times(z: np.ndarray, E: np.ndarray, out: np.ndarray) -> None:
-    """out = z @ E for z (8,) and E (8, 8)."""
-    for j in range(8):
-        acc = 0.0
-        for k in range(8):
-            acc += z[k] * E[k, j]
-        out[j] = acc
+    """out = z @ E for z (8,) and a sub-step map E (8, 8) of the model's structure
+    (``_impose_structure``): only the terms that can be nonzero, in the order of the full sum,
+    so the same bits as the full sum."""
+    out[0] = (z[0] * E[0, 0] + z[1] * E[1, 0] + z[2] * E[2, 0] + z[3] * E[3, 0] + z[4] * E[4, 0]
+              + z[5] * E[5, 0] + z[6] * E[6, 0] + z[7] * E[7, 0])
+    out[1] = (z[1] * E[1, 1] + z[2] * E[2, 1] + z[3] * E[3, 1] + z[4] * E[4, 1] + z[5] * E[5, 1]
+              + z[6] * E[6, 1] + z[7] * E[7, 1])
+    for j in range(2, 4):
+        out[j] = _dot6(z[2], z[3], z[4], z[5], z[6], z[7], E[2, j], E[3, j], E[4, j], E[5, j],
+                       E[6, j], E[7, j])
+    out[4] = z[4] * E[4, 4] + z[6] * E[6, 4]
+    out[5] = z[5] * E[5, 5] + z[7] * E[7, 5]
+    out[6] = z[6] * E[6, 6]
+    out[7] = z[7] * E[7, 7]
 
 
 @numba.njit(cache=True)
@@ -280,8 +327,77 @@ def _switched_substeps(z: np.ndarray, E_s: np.ndarray, E_b: np.ndarray, n_sub: i
     return peak
 
 
-_BLOCK = 256
-"""Vehicles per block of the compiled linear step (its 8 input rows stay in L1)."""
+@numba.njit(cache=True, inline="always")
+def _first_exit(al: float, om: float, k: float, g: float, kc: float, kg: float, PT: np.ndarray,
+                limit: float) -> tuple[int, float]:
+    """(the first sub-step whose end leaves ±α_S, n_sub if none; the largest |α| before it,
+    the step's start included). A vehicle already beyond α_S leaves at sub-step 0."""
+    n_sub = PT.shape[1] - 6
+    p = abs(al)
+    if p > limit:
+        return 0, p
+    for s in range(n_sub):
+        j = 6 + s
+        a = abs(_dot6(al, om, k, g, kc, kg, PT[2, j], PT[3, j], PT[4, j], PT[5, j], PT[6, j],
+                      PT[7, j]))
+        if a > limit:
+            return s, p
+        p = np.fmax(p, a)
+    return n_sub, p
+
+
+@numba.njit(cache=True)
+def _linear_map(y: np.ndarray, th: np.ndarray, al: np.ndarray, om: np.ndarray, k: np.ndarray,
+                g: np.ndarray, kc: np.ndarray, kg: np.ndarray, P: np.ndarray, ny: np.ndarray,
+                nth: np.ndarray, nal: np.ndarray, nom: np.ndarray, nk: np.ndarray,
+                ng: np.ndarray, peak: np.ndarray) -> None:
+    """The exact linear map of one period for every vehicle: the new rows ny..ng (each output, a
+    column of P, from the inputs it depends on, ``_STATE_INPUTS``) and the largest |α| of the
+    step's start and 1 ms samples into ``peak``. One loop per output, over the vehicles: the
+    compiler vectorises each (kept a function of its own, on plain rows, so that it does)."""
+    n = y.shape[0]
+    for i in range(n):
+        ny[i] = (y[i] * P[0, 0] + th[i] * P[1, 0] + al[i] * P[2, 0] + om[i] * P[3, 0]
+                 + k[i] * P[4, 0] + g[i] * P[5, 0] + kc[i] * P[6, 0] + kg[i] * P[7, 0])
+    for i in range(n):
+        nth[i] = (th[i] * P[1, 1] + al[i] * P[2, 1] + om[i] * P[3, 1] + k[i] * P[4, 1]
+                  + g[i] * P[5, 1] + kc[i] * P[6, 1] + kg[i] * P[7, 1])
+    for j in range(2, 4):
+        out = nal if j == 2 else nom
+        p2, p3, p4, p5, p6, p7 = P[2, j], P[3, j], P[4, j], P[5, j], P[6, j], P[7, j]
+        for i in range(n):
+            out[i] = _dot6(al[i], om[i], k[i], g[i], kc[i], kg[i], p2, p3, p4, p5, p6, p7)
+    for i in range(n):
+        nk[i] = k[i] * P[4, 4] + kc[i] * P[6, 4]
+        ng[i] = g[i] * P[5, 5] + kg[i] * P[7, 5]
+        peak[i] = abs(al[i])
+    # The α samples four at a time (the inputs loaded once for four columns of P), then the rest.
+    # max, not np.fmax, here: NaN never reaches it unnoticed (a NaN input makes the new state
+    # NaN, which the task rejects), and the compiler vectorises this form best.
+    m = P.shape[1]
+    j = 6
+    while j + 4 <= m:
+        a2, a3, a4, a5, a6, a7 = P[2, j], P[3, j], P[4, j], P[5, j], P[6, j], P[7, j]
+        b2, b3, b4, b5, b6, b7 = (P[2, j + 1], P[3, j + 1], P[4, j + 1], P[5, j + 1],
+                                  P[6, j + 1], P[7, j + 1])
+        c2, c3, c4, c5, c6, c7 = (P[2, j + 2], P[3, j + 2], P[4, j + 2], P[5, j + 2],
+                                  P[6, j + 2], P[7, j + 2])
+        d2, d3, d4, d5, d6, d7 = (P[2, j + 3], P[3, j + 3], P[4, j + 3], P[5, j + 3],
+                                  P[6, j + 3], P[7, j + 3])
+        for i in range(n):
+            x2, x3, x4, x5, x6, x7 = al[i], om[i], k[i], g[i], kc[i], kg[i]
+            s0 = abs(_dot6(x2, x3, x4, x5, x6, x7, a2, a3, a4, a5, a6, a7))
+            s1 = abs(_dot6(x2, x3, x4, x5, x6, x7, b2, b3, b4, b5, b6, b7))
+            s2 = abs(_dot6(x2, x3, x4, x5, x6, x7, c2, c3, c4, c5, c6, c7))
+            s3 = abs(_dot6(x2, x3, x4, x5, x6, x7, d2, d3, d4, d5, d6, d7))
+            peak[i] = max(peak[i], max(max(s0, s1), max(s2, s3)))
+        j += 4
+    while j < m:
+        p2, p3, p4, p5, p6, p7 = P[2, j], P[3, j], P[4, j], P[5, j], P[6, j], P[7, j]
+        for i in range(n):
+            peak[i] = max(peak[i], abs(_dot6(al[i], om[i], k[i], g[i], kc[i], kg[i],
+                                             p2, p3, p4, p5, p6, p7)))
+        j += 1
 
 
 @numba.njit(cache=True)
@@ -293,65 +409,33 @@ def _step_kernel(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: n
     a 1 ms α sample left ±α_S; 2: the switched path for every vehicle. ``hold`` (N,) or empty:
     vehicles left as they are (peak = |α|).
 
-    The linear map runs over blocks of vehicles, one column of P at a time, each element summed
-    in the same order whatever N is (a vehicle alone and in a batch get the same bits). The
-    switched path starts at the first sub-step whose end leaves ±α_S: the sub-steps before it
-    are linear, taken at once by E_s_pow."""
+    Each element is summed in the same order whatever N is (a vehicle alone and in a batch get
+    the same bits). The switched path starts at the first sub-step whose end leaves ±α_S: the
+    sub-steps before it are linear, taken at once by E_s_pow."""
     n = state.shape[1]
-    m = PT.shape[1]
-    n_sub = m - 6
-    al, v = state[ALPHA], state[SPEED]
-    Z = np.empty((8, _BLOCK))  # the block's inputs z = [y, θ, α, ω, k, G, k_c, k_G]
-    out = np.empty(_BLOCK)
-    first = np.empty(_BLOCK, dtype=np.int64)  # first sub-step that leaves ±α_S (n_sub: none)
+    n_sub = PT.shape[1] - 6
+    al = state[ALPHA]
+    if mode != 2:
+        _linear_map(state[0], state[1], al, state[3], state[4], state[5], command, rate, PT,
+                    new[0], new[1], new[2], new[3], new[4], new[5], peak)
     z = np.empty(8)
     work = np.empty((2, 8))
     held = hold.shape[0] > 0
-    for i0 in range(0, n, _BLOCK):
-        nb = min(_BLOCK, n - i0)
-        for r in range(6):
-            Z[r, :nb] = state[r, i0:i0 + nb]
-        Z[6, :nb] = command[i0:i0 + nb]
-        Z[7, :nb] = rate[i0:i0 + nb]
-        pk = peak[i0:i0 + nb]
-        for i in range(nb):
-            pk[i] = abs(Z[ALPHA, i])  # a vehicle already beyond α_S switches from the start
-            first[i] = 0 if (mode == 2 or (mode == 1 and pk[i] > limit)) else n_sub
-        if mode != 2:
-            for j in range(m):
-                p0, p1, p2, p3 = PT[0, j], PT[1, j], PT[2, j], PT[3, j]
-                p4, p5, p6, p7 = PT[4, j], PT[5, j], PT[6, j], PT[7, j]
-                for i in range(nb):
-                    out[i] = (Z[0, i] * p0 + Z[1, i] * p1 + Z[2, i] * p2 + Z[3, i] * p3
-                              + Z[4, i] * p4 + Z[5, i] * p5 + Z[6, i] * p6 + Z[7, i] * p7)
-                if j < 6:
-                    new[j, i0:i0 + nb] = out[:nb]
-                else:
-                    s = j - 6
-                    for i in range(nb):
-                        a = abs(out[i])
-                        if mode == 0:
-                            if a > pk[i]:
-                                pk[i] = a
-                        elif s < first[i]:
-                            if a > limit:
-                                first[i] = s
-                            elif a > pk[i]:
-                                pk[i] = a
-        for i in range(nb):
-            ii = i0 + i
-            new[6, ii] = v[ii]
-            if held and hold[ii]:
-                for r in range(7):
-                    new[r, ii] = state[r, ii]
-                pk[i] = abs(al[ii])
-            elif first[i] < n_sub and mode != 0:
-                for c in range(8):
-                    z[c] = Z[c, i]
-                pk[i] = max(pk[i], _switched_from(z, E_s_pow, E_b, first[i], n_sub, limit,
-                                                  work))
-                for r in range(6):
-                    new[r, ii] = z[r]
+    for i in range(n):
+        new[6, i] = state[6, i]
+        if held and hold[i]:
+            for r in range(7):
+                new[r, i] = state[r, i]
+            peak[i] = abs(al[i])
+        elif mode == 2 or (mode == 1 and peak[i] > limit):
+            first, p = (0, abs(al[i])) if mode == 2 else _first_exit(
+                al[i], state[3, i], state[4, i], state[5, i], command[i], rate[i], PT, limit)
+            for r in range(6):
+                z[r] = state[r, i]
+            z[6], z[7] = command[i], rate[i]
+            peak[i] = max(p, _switched_from(z, E_s_pow, E_b, first, n_sub, limit, work))
+            for r in range(6):
+                new[r, i] = z[r]
 
 
 @numba.njit(cache=True)
@@ -372,29 +456,28 @@ def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray,
                  E_s_pow: np.ndarray, E_b: np.ndarray, limit: float) -> float:
     """``_step_kernel`` (mode 1) for one vehicle whose state is w[0:7], updated in place; the
     same expressions in the same order, so the same bits. Returns the peak |α|."""
-    m = PT.shape[1]
-    n_sub = m - 6
-    y, th, al, om, k, g = w[0], w[1], w[2], w[3], w[4], w[5]
-    new = np.empty(8)
-    peak = abs(al)
-    first = 0 if peak > limit else n_sub  # already beyond α_S: switched from the start
-    for j in range(m):
-        a = (y * PT[0, j] + th * PT[1, j] + al * PT[2, j] + om * PT[3, j] + k * PT[4, j]
-             + g * PT[5, j] + command * PT[6, j] + rate * PT[7, j])
-        if j < 6:
-            new[j] = a
-        elif j - 6 < first:
-            if abs(a) > limit:
-                first = j - 6
-            elif abs(a) > peak:
-                peak = abs(a)
-    if first < n_sub:
-        new[0], new[1], new[2], new[3], new[4], new[5] = y, th, al, om, k, g
-        new[6], new[7] = command, rate
-        peak = max(peak, _switched_from(new, E_s_pow, E_b, first, n_sub, limit,
-                                        np.empty((2, 8))))
-    for j in range(6):
-        w[j] = new[j]
+    n_sub = PT.shape[1] - 6
+    P = PT
+    y, th, al, om, k, g, kc, kg = w[0], w[1], w[2], w[3], w[4], w[5], command, rate
+    peak = abs(al)  # the largest of the same numbers as _linear_map's (max: any order)
+    for j in range(6, 6 + n_sub):
+        peak = max(peak, abs(_dot6(al, om, k, g, kc, kg, P[2, j], P[3, j], P[4, j], P[5, j],
+                                   P[6, j], P[7, j])))
+    if peak > limit:
+        first, p = _first_exit(al, om, k, g, kc, kg, P, limit)
+        z = np.array([y, th, al, om, k, g, kc, kg])
+        peak = max(p, _switched_from(z, E_s_pow, E_b, first, n_sub, limit, np.empty((2, 8))))
+        for r in range(6):
+            w[r] = z[r]
+        return peak
+    w[0] = (y * P[0, 0] + th * P[1, 0] + al * P[2, 0] + om * P[3, 0] + k * P[4, 0] + g * P[5, 0]
+            + kc * P[6, 0] + kg * P[7, 0])
+    w[1] = (th * P[1, 1] + al * P[2, 1] + om * P[3, 1] + k * P[4, 1] + g * P[5, 1]
+            + kc * P[6, 1] + kg * P[7, 1])
+    for j in range(2, 4):
+        w[j] = _dot6(al, om, k, g, kc, kg, P[2, j], P[3, j], P[4, j], P[5, j], P[6, j], P[7, j])
+    w[4] = k * P[4, 4] + kc * P[6, 4]
+    w[5] = g * P[5, 5] + kg * P[7, 5]
     return peak
 
 

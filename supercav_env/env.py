@@ -18,7 +18,7 @@ from .params import (
     RandomizationRanges, RewardWeights, StartDistribution, VehicleParams, rocket_weight_rate,
 )
 from .task import (
-    INFO_ROWS, OBSERVATION_NAMES, TERMINATION_CAUSES, WORK_SIZE, Task, step_one_kernel, steps_for,
+    COMPUTED_INFOS, OBSERVATION_NAMES, TERMINATION_CAUSES, WORK_SIZE, Task, step_one_kernel, steps_for,
 )
 
 _INTEGRAL, _PREV_ACTION, _STEPS, _TARGET = range(N_STATE, WORK_SIZE)  # work-vector slots
@@ -428,7 +428,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             w[_INTEGRAL], w[_PREV_ACTION], w[_STEPS] = integral[0], prev[0], n[0]
             reward, cause, truncated = float(rewards[0]), int(causes[0]), bool(truncs[0])
             peak, command = float(peaks[0]), float(cmd[0])
-            r_depth, r_alpha, r_rate, r_end = info[len(INFO_ROWS):, 0].tolist()
+            r_depth, r_alpha, r_rate, r_end = info[len(COMPUTED_INFOS):, 0].tolist()
         y, theta, alpha, omega, rudder, weight, speed = w[:N_STATE].tolist()
         terminated = cause >= 0
         info = {

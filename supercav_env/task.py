@@ -25,10 +25,16 @@ TERMINATION_CAUSES = ("alpha_limit", "broach", "depth_limit")
 
 INFO_ROWS = ("depth", "depth_error", "alpha", "alpha_peak", "theta", "omega", "rudder",
              "rudder_command", "weight", "speed", "time")
-"""The float infos of a step, in the order of the rows of the step kernel's info array."""
+"""The float infos of a step, in the order of the info dict."""
+STATE_INFOS = {"alpha": dynamics.ALPHA, "theta": dynamics.THETA, "omega": dynamics.OMEGA,
+               "rudder": dynamics.RUDDER, "weight": dynamics.WEIGHT, "speed": dynamics.SPEED}
+"""The infos that are rows of the state after the step (the vector env shows them as read-only
+views of its state array rather than copies)."""
+COMPUTED_INFOS = tuple(key for key in INFO_ROWS if key not in STATE_INFOS)
+"""The other float infos: rows 0.. of the step kernel's info array, in this order."""
 REWARD_TERMS = ("depth", "alpha", "rudder_rate", "termination")
-"""``info["reward_terms"]`` keys; rows len(INFO_ROWS) + i of the info array."""
-N_INFO_ROWS = len(INFO_ROWS) + len(REWARD_TERMS)
+"""``info["reward_terms"]`` keys; rows len(COMPUTED_INFOS) + i of the info array."""
+N_INFO_ROWS = len(COMPUTED_INFOS) + len(REWARD_TERMS)
 
 REFERENCE_PERIOD = 0.02
 """s: the per-step reward terms are scaled by control_period / REFERENCE_PERIOD, so a return is
@@ -110,17 +116,18 @@ class Task:
     def observe(self, state: np.ndarray, integral: np.ndarray,
                 target: np.ndarray | float | None = None) -> np.ndarray:
         """(N, 7) float32 scaled observation of a (N_STATE, N) state and (N,) error integral
-        ∫(h − h_c) dt, clipped to ±OBSERVATION_BOUND (the step kernel's own observation).
+        ∫(h − h_c) dt, clipped to ±OBSERVATION_BOUND (the step kernel's own observation; the
+        transposed view of a (7, N) array, as Gymnasium's CartPoleVectorEnv returns its own).
         A non-finite state raises FloatingPointError (never clipped away)."""
         n = state.shape[1]
         target = self.target_depth if target is None else target
-        obs = np.empty((n, len(OBSERVATION_NAMES)), dtype=np.float32)
+        obs = np.empty((len(OBSERVATION_NAMES), n), dtype=np.float32)
         if not _observe_kernel(np.ascontiguousarray(state, dtype=float),
                                np.ascontiguousarray(np.broadcast_to(integral, (n,)), dtype=float),
                                np.ascontiguousarray(np.broadcast_to(target, (n,)), dtype=float),
                                self.consts, obs):
             raise FloatingPointError(f"the physics produced a non-finite state {state.T}")
-        return obs
+        return obs.T
 
     def decode(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         """Physical quantities (SI) by name from scaled observations of shape (..., 7)."""
@@ -162,12 +169,13 @@ class Task:
         broach: the depth of the centre of gravity is less than the body radius (the hull breaks
         the surface); depth_limit: the depth leaves target ± DEPTH_BAND.
 
-        Returns (obs (N, 7) float32, reward (N,), terminated (N,), truncated (N,), cause (N,),
-        info (N_INFO_ROWS, N) float64: the rows INFO_ROWS then REWARD_TERMS, one fresh array).
+        Returns (obs (N, 7) float32 (a transposed (7, N) array), reward (N,), terminated (N,),
+        truncated (N,), cause (N,), info (N_INFO_ROWS, N) float64: the rows COMPUTED_INFOS then REWARD_TERMS, one fresh
+        array; the STATE_INFOS are the rows of ``state``).
         A non-finite state raises FloatingPointError.
         """
         n = state.shape[1]
-        obs = np.empty((n, len(OBSERVATION_NAMES)), dtype=np.float32)
+        obs = np.empty((len(OBSERVATION_NAMES), n), dtype=np.float32)
         info = np.empty((N_INFO_ROWS, n))
         reward = np.empty(n)
         terminated = np.empty(n, dtype=np.bool_)
@@ -178,7 +186,7 @@ class Task:
                             obs, info,
                             terminated, truncated, cause, reward):
             raise FloatingPointError(f"the physics produced a non-finite state {state.T}")
-        return obs, reward, terminated, truncated, cause, info
+        return obs.T, reward, terminated, truncated, cause, info
 
 
 # --- compiled kernels ---------------------------------------------------------------------------
@@ -241,16 +249,49 @@ def _end_of_step(c: np.ndarray, depth: float, error: float, peak: float, action:
 
 
 @numba.njit(cache=True)
+def _observe_rows(y: np.ndarray, th: np.ndarray, al: np.ndarray, om: np.ndarray, k: np.ndarray,
+                  v: np.ndarray, integral: np.ndarray, target: np.ndarray, c: np.ndarray,
+                  obs: np.ndarray) -> None:
+    """The observation of the first N vehicles into ``obs`` (7, N) float32 (the rows may be
+    longer), the expressions of ``_observe_row``; one loop per component (each vectorised)."""
+    n = obs.shape[1]
+    b = c[_C_BOUND]
+    s, o = _C_SCALE, _C_SCALE + 7  # observation = (physical − offset) / scale
+    s0, s1, s2, s3, s4, s5, s6 = c[s], c[s + 1], c[s + 2], c[s + 3], c[s + 4], c[s + 5], c[s + 6]
+    o0, o1, o2, o3, o4, o5, o6 = c[o], c[o + 1], c[o + 2], c[o + 3], c[o + 4], c[o + 5], c[o + 6]
+    for i in range(n):
+        obs[0, i] = min(max((-y[i] - target[i] - o0) * s0, -b), b)
+    for i in range(n):
+        obs[1, i] = min(max((-v[i] * (th[i] - al[i]) - o1) * s1, -b), b)  # ḣ = −vΘ, (6)-(7)
+    for i in range(n):
+        obs[2, i] = min(max((th[i] - o2) * s2, -b), b)
+    for i in range(n):
+        obs[3, i] = min(max((al[i] - o3) * s3, -b), b)
+    for i in range(n):
+        obs[4, i] = min(max((om[i] - o4) * s4, -b), b)
+    for i in range(n):
+        obs[5, i] = min(max((k[i] - o5) * s5, -b), b)
+    for i in range(n):
+        obs[6, i] = min(max((integral[i] - o6) * s6, -b), b)
+
+
+@numba.njit(cache=True)
+def _all_finite(state: np.ndarray) -> bool:
+    bad = 0
+    for r in range(state.shape[0]):
+        row = state[r]
+        for i in range(row.shape[0]):
+            bad += 0 if math.isfinite(row[i]) else 1
+    return bad == 0
+
+
+@numba.njit(cache=True)
 def _observe_kernel(state: np.ndarray, integral: np.ndarray, target: np.ndarray, c: np.ndarray,
                     obs: np.ndarray) -> bool:
-    """The observation (N, 7) float32 of each vehicle; False if a state is not finite."""
-    y, th, al, om, k, g, v = state[0], state[1], state[2], state[3], state[4], state[5], state[6]
-    finite = True
-    for i in range(state.shape[1]):
-        if not _finite(y[i], th[i], al[i], om[i], k[i], g[i], v[i]):
-            finite = False
-        _observe_row(obs, i, y[i], th[i], al[i], om[i], k[i], v[i], integral[i], target[i], c)
-    return finite
+    """The observation (7, N) float32 of each vehicle; False if a state is not finite."""
+    _observe_rows(state[0], state[1], state[2], state[3], state[4], state[6], integral, target,
+                  c, obs)
+    return _all_finite(state)
 
 
 @numba.njit(cache=True)
@@ -259,47 +300,58 @@ def _task_kernel(state: np.ndarray, peak: np.ndarray, action: np.ndarray, comman
                  target: np.ndarray, hold: np.ndarray, c: np.ndarray, obs: np.ndarray,
                  info: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
                  cause: np.ndarray, reward: np.ndarray) -> bool:
-    """``Task.step`` for each vehicle; returns False if a state is not finite. Branch-free
-    over the batch (selects, not jumps) so that the compiler vectorises it."""
-    dt, n_steps = c[_C_DT], c[_C_N_STEPS]
-    y, th, al, om, k, g, v = state[0], state[1], state[2], state[3], state[4], state[5], state[6]
-    bad = 0
-    for i in range(state.shape[1]):
-        h = hold[i]  # reset this step: its fresh start, nothing earned, not ended
-        depth = -y[i]
-        error = depth - target[i]
-        n_i = 0 if h else steps[i] + 1
-        integ, cause_i, t_depth, t_alpha, t_rate, t_end = _end_of_step(
-            c, depth, error, peak[i], action[i], prev_action[i], integral[i], n_i)
-        if h:
-            integ, cause_i = integral[i], -1
-            t_depth = t_alpha = t_rate = t_end = 0.0
-        integral[i] = integ
-        prev_action[i] = prev_action[i] if h else action[i]
+    """``Task.step`` for each vehicle (the expressions of ``_end_of_step``, in its order, so the
+    single env gets the same bits); ``obs`` is (7, N). Returns False if a state is not finite.
+
+    A held vehicle (reset this step) keeps its fresh start: nothing earned, not ended, steps 0.
+    The work is a series of short loops over the vehicles, each touching a few rows: the
+    compiler vectorises a loop only while it can prove (or check) that its rows do not overlap,
+    which it gives up on for one loop over all the twenty-odd of them."""
+    n = state.shape[1]
+    y, th, al, om, k, v = state[0], state[1], state[2], state[3], state[4], state[6]
+    depth, error, alpha_peak, rudder_command, time = info[0], info[1], info[2], info[3], info[4]
+    t_depth, t_alpha, t_rate, t_end = info[5], info[6], info[7], info[8]
+    dt, n_steps, i_limit = c[_C_DT], c[_C_N_STEPS], c[_C_INTEGRAL_LIMIT]
+    limit, radius, band = c[_C_ALPHA_LIMIT], c[_C_BODY_RADIUS], c[_C_DEPTH_BAND]
+    alpha_ends = c[_C_TERMINATE_ALPHA] != 0.0
+    dt_ratio, margin, cap = c[_C_DT_RATIO], c[_C_ALPHA_MARGIN], c[_C_DEPTH_CAP]
+    inv_scale, inv_limit, inv_span = c[_C_INV_DEPTH_SCALE], c[_C_INV_ALPHA_LIMIT], c[_C_INV_MARGIN_SPAN]
+    w_alpha, w_rate, worst = c[_C_ALPHA_WEIGHT], c[_C_RATE_WEIGHT], c[_C_WORST]
+    for i in range(n):
+        depth[i] = -y[i]
+        error[i] = depth[i] - target[i]
+    for i in range(n):
+        integ = min(max(integral[i] + error[i] * dt, -i_limit), i_limit)
+        integral[i] = integral[i] if hold[i] else integ
+    for i in range(n):  # the first cause that holds (TERMINATION_CAUSES), else −1
+        ci = 2 if abs(error[i]) > band else -1
+        ci = 1 if depth[i] < radius else ci
+        ci = 0 if (alpha_ends and peak[i] > limit) else ci
+        cause[i] = -1 if hold[i] else ci
+    for i in range(n):
+        n_i = 0 if hold[i] else steps[i] + 1
         steps[i] = n_i
-        cause[i] = cause_i
-        terminated[i] = cause_i >= 0
-        truncated[i] = cause_i < 0 and n_i > 0 and n_i >= n_steps
-        reward[i] = t_depth + t_alpha + t_rate + t_end
-        info[0, i] = depth
-        info[1, i] = error
-        info[2, i] = al[i]
-        info[3, i] = abs(al[i]) if h else peak[i]
-        info[4, i] = th[i]
-        info[5, i] = om[i]
-        info[6, i] = k[i]
-        info[7, i] = k[i] if h else command[i]
-        info[8, i] = g[i]
-        info[9, i] = v[i]
-        info[10, i] = n_i * dt
-        info[11, i] = t_depth
-        info[12, i] = t_alpha
-        info[13, i] = t_rate
-        info[14, i] = t_end
-        bad += 0 if _finite(y[i], th[i], al[i], om[i], k[i], g[i], v[i]) else 1
-    for i in range(state.shape[1]):
-        _observe_row(obs, i, y[i], th[i], al[i], om[i], k[i], v[i], integral[i], target[i], c)
-    return bad == 0
+        time[i] = n_i * dt
+        terminated[i] = cause[i] >= 0
+        truncated[i] = cause[i] < 0 and n_i > 0 and n_i >= n_steps
+        t_end[i] = -(n_steps - n_i + 1) * worst if cause[i] >= 0 else 0.0
+    for i in range(n):
+        e = error[i] * inv_scale
+        t_depth[i] = 0.0 if hold[i] else -min(e * e, cap) * dt_ratio
+    for i in range(n):
+        excess = min(max((peak[i] * inv_limit - margin) * inv_span, 0.0), 1.0)
+        t_alpha[i] = 0.0 if hold[i] else -w_alpha * (excess * excess) * dt_ratio
+    for i in range(n):
+        da = action[i] - prev_action[i]
+        t_rate[i] = 0.0 if hold[i] else -w_rate * (da * da) * dt_ratio
+        prev_action[i] = prev_action[i] if hold[i] else action[i]
+    for i in range(n):
+        reward[i] = t_depth[i] + t_alpha[i] + t_rate[i] + t_end[i]
+    for i in range(n):
+        alpha_peak[i] = abs(al[i]) if hold[i] else peak[i]
+        rudder_command[i] = k[i] if hold[i] else command[i]
+    _observe_rows(y, th, al, om, k, v, integral, target, c, obs)
+    return _all_finite(state)
 
 
 @numba.njit(cache=True)

@@ -2,21 +2,89 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
+import numba
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .dynamics import ALPHA, N_STATE, OMEGA, RUDDER, SPEED, THETA, WEIGHT, Y
+from .dynamics import (
+    ALPHA, N_STATE, OMEGA, RUDDER, SPEED, THETA, WEIGHT, Y, _step_kernel, weight,
+)
 from .env import SupercavDepthEnv, start_state
 from .params import OBSERVATION_BOUND
-from .task import INFO_ROWS, N_INFO_ROWS, REWARD_TERMS, TERMINATION_CAUSES
+from .task import (
+    _C_K0, _C_KAUTH, COMPUTED_INFOS, INFO_ROWS, N_INFO_ROWS, OBSERVATION_NAMES, REWARD_TERMS,
+    STATE_INFOS, TERMINATION_CAUSES, _task_kernel,
+)
 
 _CAUSES = np.array([None, *TERMINATION_CAUSES], dtype=object)  # index cause + 1
 _BLOCK = 64  # starts drawn ahead per vehicle (see _start_draws)
 _PAD = 8  # idle vehicles appended when num_envs is a multiple of 512 (see __init__)
+_INFO_LAYOUT = tuple((key, f"_{key}", key in STATE_INFOS,
+                      STATE_INFOS[key] if key in STATE_INFOS else COMPUTED_INFOS.index(key))
+                     for key in INFO_ROWS)  # (key, its mask's key, from the state?, its row there)
+_TERM_LAYOUT = tuple((key, f"_{key}", len(COMPUTED_INFOS) + j)
+                     for j, key in enumerate(REWARD_TERMS))  # (key, mask's key, info row)
+
+
+@numba.njit(cache=True)
+def _fast_step(state: np.ndarray, action: np.ndarray, hold: np.ndarray, draws: np.ndarray,
+               cursor: np.ndarray, start: np.ndarray, PT: np.ndarray, E_s_pow: np.ndarray,
+               E_b: np.ndarray, limit: float, rate: np.ndarray, target: np.ndarray,
+               c: np.ndarray, integral: np.ndarray, prev_action: np.ndarray, steps: np.ndarray,
+               new: np.ndarray, peak: np.ndarray, obs: np.ndarray, info: np.ndarray,
+               terminated: np.ndarray, truncated: np.ndarray, cause: np.ndarray,
+               reward: np.ndarray, clipped: np.ndarray, exhausted: np.ndarray) -> int:
+    """One step of the whole batch in the default configuration (``_fast``), in one call: the
+    physics (``dynamics._step_kernel``), the autoresets (``hold``: fresh starts from the
+    drawn-ahead ``draws``, as ``_reset_rows``, written into ``new``; ``state`` is not written)
+    and the task (``task._task_kernel``): the very kernels of the general path.
+
+    ``action`` (N,) is raw (N = obs.shape[1] <= M vehicles: the rest are the idle padding,
+    always held); ``hold`` becomes the episodes that ended. Returns the number of vehicles whose
+    draws ran out, listed first in ``exhausted`` (``_refill`` them), −1 if an action is not
+    finite (nothing done), −2 if the state is not finite."""
+    n, m = obs.shape[1], state.shape[1]
+    command = np.empty(m)
+    k_0, k_auth = c[_C_K0], c[_C_KAUTH]
+    bad = 0
+    for i in range(n):
+        a = float(action[i])
+        bad += 0 if math.isfinite(a) else 1
+        a = min(max(a, -1.0), 1.0)
+        clipped[i] = a
+        command[i] = k_0 + a * k_auth
+    if bad:
+        return -1
+    for i in range(n, m):  # the padding holds its trim rudder
+        clipped[i], command[i] = 0.0, k_0 + 0.0 * k_auth
+    (depth_0, depth_span, alpha_0, alpha_span, omega_span, k_trim, weight_0,
+     speed) = start[0], start[1], start[2], start[3], start[4], start[5], start[6], start[7]
+    _step_kernel(state, command, rate, PT, E_s_pow, E_b, limit, 1, hold, new, peak)
+    n_out = 0
+    for i in range(n):
+        if hold[i]:  # next-step autoreset: a fresh start (depth, α, ω from U(−1, 1) draws)
+            j = cursor[i]
+            cursor[i] = j + 1
+            if cursor[i] == draws.shape[1]:
+                exhausted[n_out] = i
+                n_out += 1
+            alpha = alpha_0 + draws[i, j, 1] * alpha_span
+            new[Y, i] = -(depth_0 + draws[i, j, 0] * depth_span)
+            new[THETA, i], new[ALPHA, i] = alpha, alpha
+            new[OMEGA, i] = draws[i, j, 2] * omega_span
+            new[RUDDER, i], new[WEIGHT, i], new[SPEED, i] = k_trim, weight_0, speed
+            integral[i], prev_action[i], steps[i] = 0.0, 0.0, 0.0
+    if not _task_kernel(new, peak, clipped, command, prev_action, integral, steps, target, hold,
+                        c, obs, info, terminated, truncated, cause, reward):
+        return -2
+    for i in range(n):
+        hold[i] = terminated[i] or truncated[i]
+    return n_out  # (the padding stays held)
 
 
 class SupercavDepthVectorEnv(VectorEnv):
@@ -33,6 +101,11 @@ class SupercavDepthVectorEnv(VectorEnv):
     Seeding is per vehicle: ``reset(seed=s)`` gives vehicle i the random stream of a single
     env reset with seed s + i (a list of seeds sets each), so the batch reproduces N single
     envs under Gymnasium's ``SyncVectorEnv`` exactly, autoresets included.
+
+    What a step returns is fresh and stays as returned: the observations are a (N, 7) view of
+    a new (7, N) float32 array (the layout of Gymnasium's ``CartPoleVectorEnv``); the infos
+    that are state rows (``alpha``, ``theta``, ``omega``, ``rudder``, ``weight``, ``speed``)
+    are read-only views of the new state array, which the env never writes again.
 
     ```python
     >>> import gymnasium as gym
@@ -82,7 +155,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._state: np.ndarray | None = None
         self._integral = np.zeros(m)
         self._prev_action = np.zeros(m)
-        self._steps = np.zeros(m, dtype=np.int64)
+        self._steps = np.zeros(m)  # steps so far, float64 (exact): the kernels convert nothing
         self._prev_done = np.zeros(m, dtype=bool)
         self._rngs: list[np.random.Generator] = []
         self._options: dict[str, Any] | None = None
@@ -92,6 +165,17 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._target: np.ndarray | float = self.target_depth  # the target now, m
         self._buffer = np.empty((n, _BLOCK, 3))
         self._cursor = np.full(n, _BLOCK)
+        # The default configuration steps in one compiled call (_fast_step): one weight-ramp
+        # segment (a constant k_G), the exact linear path, a constant target, no noise.
+        self._fast = (self._envs is None and self.plant._exact_ok and self.plant.ramp.single
+                      and self.task.target_schedule is None and not self.observation_noise)
+        self._rate = np.full(m, self.plant.ramp.rates[0])
+        self._clipped, self._peak = np.zeros(m), np.zeros(m)  # scratch of _fast_step
+        self._cause, self._exhausted = np.zeros(m, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        d, task = self.start, self.task
+        self._start_consts = np.array([
+            task.target_depth, d.depth, task.alpha_0, d.alpha, d.omega, task.k_0,
+            float(weight(self.params, 0.0)), self.params.speed])  # as _reset_rows
 
     # --- internals ------------------------------------------------------------------------------
     def _reset_rows(self, rows: np.ndarray) -> None:
@@ -107,6 +191,8 @@ class SupercavDepthVectorEnv(VectorEnv):
                     "alpha": alpha, "omega": u[:, 2] * d.omega, "rudder": np.full(len(rows), task.k_0)}
         fresh = self.plant.initial_state(-cols["depth"], cols["theta"], cols["alpha"],
                                          cols["omega"], cols["rudder"])
+        # A state array is never written once made (the infos returned are views of it):
+        self._state = self._state.copy()
         self._state[:, rows] = fresh
         self._integral[rows] = 0.0
         self._prev_action[rows] = (cols["rudder"] - self.task.k_0) / self.params.rudder_authority
@@ -123,11 +209,15 @@ class SupercavDepthVectorEnv(VectorEnv):
             return np.array([self._rngs[i].uniform(-1.0, 1.0, size=3) for i in rows])
         empty = rows[self._cursor[rows] >= _BLOCK]
         for i in empty:
-            self._buffer[i] = self._rngs[i].uniform(-1.0, 1.0, size=3 * _BLOCK).reshape(_BLOCK, 3)
-        self._cursor[empty] = 0
+            self._refill(i)
         u = self._buffer[rows, self._cursor[rows]]
         self._cursor[rows] += 1
         return u
+
+    def _refill(self, i: int) -> None:
+        """The next block of vehicle i's start draws."""
+        self._buffer[i] = self._rngs[i].uniform(-1.0, 1.0, size=3 * _BLOCK).reshape(_BLOCK, 3)
+        self._cursor[i] = 0
 
     def _observe(self, rows: np.ndarray | None = None) -> np.ndarray:
         """Observe vehicles ``rows`` (default all; noise drawn only for them); the others keep
@@ -142,9 +232,10 @@ class SupercavDepthVectorEnv(VectorEnv):
             obs = self._noisy(obs, rows)
         if rows is None:
             self._obs = obs
-            return obs.copy()
+            return obs
+        self._obs = self._obs.copy()  # the one returned last is the caller's now
         self._obs[rows] = obs
-        return self._obs.copy()
+        return self._obs
 
     def _noisy(self, obs: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
         """As the single env: Gaussian noise on the float32 observation, clipped again; each
@@ -154,21 +245,27 @@ class SupercavDepthVectorEnv(VectorEnv):
         return np.clip(obs + self.observation_noise * noise, -OBSERVATION_BOUND,
                        OBSERVATION_BOUND).astype(np.float32)
 
-    def _infos_from(self, info: np.ndarray, cause: np.ndarray,
-                    mask: np.ndarray | None = None) -> dict[str, Any]:
-        """Batched infos as views of one fresh info array (task.INFO_ROWS then REWARD_TERMS),
-        each key followed by its ``_key`` mask (default all) as ``SyncVectorEnv`` lays them out."""
+    def _infos_from(self, state: np.ndarray, info: np.ndarray, cause: np.ndarray,
+                    terminated: np.ndarray, mask: np.ndarray | None = None) -> dict[str, Any]:
+        """Batched infos of the first N vehicles, each key followed by its ``_key`` mask
+        (default all) as ``SyncVectorEnv`` lays them out: STATE_INFOS as views of ``state``
+        (read-only: a state array is never written once made), the rest as views of the fresh
+        ``info`` (task.COMPUTED_INFOS then REWARD_TERMS)."""
+        n = self.num_envs
         mask = self._all if mask is None else mask
         infos: dict[str, Any] = {}
-        for j, key in enumerate(INFO_ROWS):
-            infos[key] = info[j]
-            infos[f"_{key}"] = mask
-        infos["termination"] = _CAUSES[cause + 1]
+        for key, mask_key, of_state, row in _INFO_LAYOUT:
+            infos[key] = state[row, :n] if of_state else info[row, :n]
+            infos[mask_key] = mask
+        termination = np.empty(n, dtype=object)  # None, but where an episode ended
+        ended = np.flatnonzero(terminated[:n])
+        termination[ended] = _CAUSES[cause[ended] + 1]
+        infos["termination"] = termination
         infos["_termination"] = mask
-        r0 = len(INFO_ROWS)
-        terms: dict[str, Any] = {key: info[r0 + j] for j, key in enumerate(REWARD_TERMS)}
-        for key in REWARD_TERMS:
-            terms[f"_{key}"] = mask
+        terms: dict[str, Any] = {}
+        for key, mask_key, row in _TERM_LAYOUT:
+            terms[key] = info[row, :n]
+            terms[mask_key] = mask
         infos["reward_terms"] = terms
         infos["_reward_terms"] = mask
         return infos
@@ -176,19 +273,16 @@ class SupercavDepthVectorEnv(VectorEnv):
     def _reset_infos(self, mask: np.ndarray | None = None) -> dict[str, Any]:
         """Infos of a reset (every vehicle at its current state: a fresh start where reset,
         nothing earned, not ended), in the layout of a step's."""
-        n = self.num_envs
-        s = self._state[:, :n]
+        n, s = self.num_envs, self._state
         info = np.zeros((N_INFO_ROWS, n))
-        row = dict(zip(INFO_ROWS, info))
-        row["depth"][:] = -s[Y]
+        row = dict(zip(COMPUTED_INFOS, info))
+        row["depth"][:] = -s[Y, :n]
         row["depth_error"][:] = row["depth"] - (
             self._target if np.ndim(self._target) == 0 else self._target[:n])
-        row["alpha"][:], row["alpha_peak"][:] = s[ALPHA], np.abs(s[ALPHA])
-        row["theta"][:], row["omega"][:] = s[THETA], s[OMEGA]
-        row["rudder"][:] = row["rudder_command"][:] = s[RUDDER]
-        row["weight"][:], row["speed"][:] = s[WEIGHT], s[SPEED]
+        row["alpha_peak"][:] = np.abs(s[ALPHA, :n])
+        row["rudder_command"][:] = s[RUDDER, :n]
         row["time"][:] = self._steps[:n] * self.control_period
-        return self._infos_from(info, np.full(n, -1), mask)
+        return self._infos_from(s, info, np.full(n, -1), np.zeros(n, dtype=bool), mask)
 
     def _partial_reset(self, mask: np.ndarray, seed: Any, options: dict[str, Any] | None
                        ) -> tuple[np.ndarray, dict[str, Any]]:
@@ -211,6 +305,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         start_state(self.task, self.start, np.random.default_rng(0), options)  # validate
         self._options = options
         self._reset_rows(rows)
+        self._state.flags.writeable = False
         self._target = self.task.target_at(self._steps * self.control_period)
         self._prev_done[rows] = False
         return self._observe(rows), self._reset_infos(mask)
@@ -293,6 +388,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._state = np.empty((N_STATE, self._m))
         self._reset_rows(np.arange(n))
         self._state[:, n:] = self._state[:, :1]  # the idle padding vehicles (see __init__)
+        self._state.flags.writeable = False
         self._target = self.task.target_at(self._steps * self.control_period)
         self._prev_done[:] = False
         self._prev_done[n:] = True
@@ -303,13 +399,17 @@ class SupercavDepthVectorEnv(VectorEnv):
         if self._state is None and self._envs is None:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
-        a = np.asarray(actions, dtype=np.float64)
+        a = np.asarray(actions)
+        if a.dtype != np.float32:
+            a = np.asarray(a, dtype=np.float64)
         if a.shape not in ((n, 1), (n,)):
             raise ValueError(f"actions must have shape ({n}, 1), got shape {a.shape}")
         a = a.reshape(n)
+        if self._fast and self._options is None:
+            return self._step_fast(a)
         if not np.isfinite(a).all():
             raise ValueError(f"actions must be finite, got {a[~np.isfinite(a)][:3]} among them")
-        a = np.clip(a, -1.0, 1.0)
+        a = np.clip(a, -1.0, 1.0).astype(np.float64)
         if self._envs is not None:
             return self._step_loop(a)
         task, m = self.task, self._m
@@ -325,6 +425,7 @@ class SupercavDepthVectorEnv(VectorEnv):
             hold = None
         dt = self.control_period
         self._state, peak = self.plant.step(self._state, command, self._steps * dt, hold=hold)
+        self._state.flags.writeable = False
         if task.target_schedule is None:
             target = self._target_full
         else:
@@ -341,5 +442,32 @@ class SupercavDepthVectorEnv(VectorEnv):
         if self.observation_noise:
             obs = self._noisy(obs)
         self._obs = obs
-        return (obs.copy(), reward[:n], terminated[:n], truncated[:n],
-                self._infos_from(info[:, :n], cause[:n]))
+        return obs, reward[:n], terminated[:n], truncated[:n], self._infos_from(self._state, info,
+                                                                               cause, terminated)
+
+    def _step_fast(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                                  dict[str, Any]]:
+        """``step`` in the default configuration, one compiled call (``_fast_step``)."""
+        n, m, plant = self.num_envs, self._m, self.plant
+        new, cause = np.empty((N_STATE, m)), self._cause
+        obs = np.empty((len(OBSERVATION_NAMES), n), dtype=np.float32)
+        info, reward = np.empty((N_INFO_ROWS, m)), np.empty(m)
+        terminated, truncated = np.empty(m, dtype=np.bool_), np.empty(m, dtype=np.bool_)
+        exhausted = _fast_step(self._state, a, self._prev_done, self._buffer, self._cursor,
+                               self._start_consts, plant._PT, plant._E_s_pow, plant._E_b,
+                               self.params.alpha_limit, self._rate, self._target_full,
+                               self.task.consts, self._integral, self._prev_action, self._steps,
+                               new, self._peak, obs, info, terminated, truncated, cause, reward,
+                               self._clipped, self._exhausted)
+        if exhausted == -1:
+            raise ValueError(f"actions must be finite, got {a[~np.isfinite(a)][:3]} among them")
+        self._state = new
+        new.flags.writeable = False
+        if exhausted == -2:
+            raise FloatingPointError(f"the physics produced a non-finite state {new.T}")
+        for i in self._exhausted[:exhausted]:
+            self._refill(i)
+        self._target = self._target_full
+        self._obs = obs.T
+        return self._obs, reward[:n], terminated[:n], truncated[:n], self._infos_from(
+            new, info, cause, terminated)

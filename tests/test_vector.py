@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -135,3 +137,42 @@ def test_bad_arguments_raise() -> None:
         envs.reset(seed=[1, 2, 3])
     with pytest.raises(ValueError, match=r"unknown reset option\(s\)"):
         envs.reset(options={"low": 0})
+
+
+def test_the_one_call_step_equals_the_general_path_bit_for_bit() -> None:
+    """The default configuration steps in one compiled call (``_fast_step``); the general path
+    (Plant.step, then Task.step) must give the very same bits, autoresets included."""
+    fast = gym.make_vec("SupercavDepth-v0", num_envs=6)
+    general = gym.make_vec("SupercavDepth-v0", num_envs=6)
+    assert fast.unwrapped._fast
+    general.unwrapped._fast = False
+    o1, _ = fast.reset(seed=4)
+    o2, _ = general.reset(seed=4)
+    rng = np.random.default_rng(4)
+    ended = 0
+    for _ in range(300):
+        a = rng.uniform(-1.0, 1.0, (6, 1)).astype(np.float32)
+        r1, r2 = fast.step(a), general.step(a)
+        for x, y in zip(r1[:4], r2[:4]):
+            np.testing.assert_array_equal(x, y)
+        assert data_equivalence(r1[4], r2[4])
+        ended += int(r1[2].sum())
+    assert ended >= 20
+
+
+def test_returned_observations_and_infos_stay_as_returned() -> None:
+    """What a step or reset returned is the caller's: later steps (with autoresets) and partial
+    resets leave it alone; the infos that are state rows are read-only views."""
+    envs = gym.make_vec("SupercavDepth-v0", num_envs=4)
+    returned, kept = [], []
+    for out in [envs.reset(seed=0)] + [envs.step(np.full((4, 1), 1.0, np.float32))
+                                        for _ in range(12)]:  # full rudder: α-limit, autoreset
+        returned.append(out)
+        kept.append(copy.deepcopy(out))
+    assert any(out[2].any() for out in returned[1:])
+    obs, _ = envs.reset(options={"reset_mask": np.array([True, False, True, False])})
+    np.testing.assert_array_equal(obs[[1, 3]], returned[-1][0][[1, 3]])
+    for out, copied in zip(returned, kept):
+        assert data_equivalence(out, copied)
+    with pytest.raises(ValueError, match="read-only"):
+        returned[-1][-1]["alpha"][0] = 0.0

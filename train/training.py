@@ -24,11 +24,13 @@ sampling) with ``seed``.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import platform
 import shlex
 import sys
 import time
+from collections.abc import Iterator
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -46,8 +48,10 @@ EVAL_SEED_BASE = 900_000
 """Reset seed of the EvalCallback's env (run seed s: EVAL_SEED_BASE + s)."""
 EVAL_EPISODES = 20
 """Episodes per EvalCallback evaluation."""
-EVAL_EVERY = 50_000
-"""Timesteps between EvalCallback evaluations (summed over envs)."""
+EVAL_EVERY = 200_000
+"""Timesteps between EvalCallback evaluations (summed over envs): 10 over the 2M-step PPO run;
+each is EVAL_EPISODES deterministic episodes (about 2 s), and evaluations do not influence
+learning."""
 CHECKPOINT_EVERY = 100_000
 """Timesteps between checkpoints (summed over envs)."""
 VEC_KINDS = ("dummy", "native")
@@ -74,12 +78,15 @@ def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = 
     """The training VecEnv: ``n_envs`` monitored envs, reset first with seeds seed .. seed+n−1
     (both kinds give env i the random stream of a single env reset with seed + i).
 
-    ``vec="dummy"``: SB3's DummyVecEnv of ``gym.make`` envs, each in a Monitor.
+    ``vec="dummy"``: SB3's DummyVecEnv (`train.dummyvec.FreshInfoDummyVecEnv`, without the
+    per-step deep copy of the infos) of ``gym.make`` envs, each in a Monitor.
     ``vec="native"``: the environment's numpy vector env (``gym.make_vec``) behind
     ``train.vecenv.GymnasiumVecEnvAdapter``, in a VecMonitor.
     """
     from stable_baselines3.common.monitor import Monitor
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from .dummyvec import FreshInfoDummyVecEnv
 
     kwargs = build_env_kwargs(env_kwargs)
     if vec == "native":
@@ -90,11 +97,42 @@ def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = 
                              f"is not available: {exc}; use vec='dummy'") from exc
         venv = VecMonitor(GymnasiumVecEnvAdapter(gym.make_vec(ENV_ID, num_envs=n_envs, **kwargs)))
     elif vec == "dummy":
-        venv = DummyVecEnv([lambda: Monitor(gym.make(ENV_ID, **kwargs))] * n_envs)
+        venv = FreshInfoDummyVecEnv([lambda: Monitor(gym.make(ENV_ID, **kwargs))] * n_envs)
     else:
         raise ValueError(f"vec must be one of {VEC_KINDS}, got {vec!r}")
     venv.seed(seed)
     return venv
+
+
+@contextlib.contextmanager
+def _same_numbers_less_time(model: Any) -> Iterator[None]:
+    """Settings for ``model.learn`` that change its time, not its numbers (checked bitwise on the
+    PPO recipe: parameters, Adam state and VecNormalize statistics of a 100k-step run):
+
+    * One BLAS thread (threadpoolctl). scipy's OpenBLAS runs the 8×8 solves of
+      ``expm`` (``dgetrs``) in every domain-randomised reset (`supercav_env.dynamics`) on two
+      threads, and its worker then busy-waits: 21 s of CPU per 100k steps of the recipe, taken
+      from the training thread when the 2-core machine is shared. ``dgetrs`` splits the
+      right-hand sides across the threads, so one thread gives the same bits.
+    * No argument validation in torch.distributions (SB3's Normal at every forward pass): the
+      checks only raise; a non-finite action still raises in the env.
+    * PPO's Adam with ``foreach=True``: on CPU the same per-tensor kernels in the same order as
+      the default loop, with less Python overhead (about 40 % of the optimizer step).
+    """
+    import torch
+    from stable_baselines3 import PPO
+    from threadpoolctl import threadpool_limits
+
+    if isinstance(model, PPO) and isinstance(model.policy.optimizer, torch.optim.Adam):
+        for group in model.policy.optimizer.param_groups:
+            group["foreach"] = True
+    validate = torch.distributions.Distribution._validate_args
+    torch.distributions.Distribution.set_default_validate_args(False)
+    try:
+        with threadpool_limits(limits=1, user_api="blas"):
+            yield
+    finally:
+        torch.distributions.Distribution.set_default_validate_args(validate)
 
 
 def _run_dir_of(resume: Path) -> Path:
@@ -266,8 +304,9 @@ def train(
     (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False), "utf-8")
     (run_dir / "versions.json").write_text(json.dumps(versions(), indent=2) + "\n", "utf-8")
     start = time.perf_counter()
-    model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=progress_bar,
-                tb_log_name=algo, reset_num_timesteps=(resume_path is None))
+    with _same_numbers_less_time(model):
+        model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=progress_bar,
+                    tb_log_name=algo, reset_num_timesteps=(resume_path is None))
     wall = time.perf_counter() - start
 
     model.save(run_dir / "model.zip")
