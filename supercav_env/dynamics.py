@@ -223,24 +223,33 @@ depends on y and only y on θ (eqs. 5-7); the servo lag gives k from k and k_c a
 from G and k_G alone. The α samples depend on α, ω, k, G, k_c, k_G, like the α column."""
 
 
-def _impose_structure(P: np.ndarray) -> None:
-    """Set the entries of P (acting on rows z from the right) outside the model's structure to
-    exact zeros: columns 0-5 by ``_STATE_INPUTS``, the α samples (columns 6.. of the period
-    matrix) like α, and for the 8 × 8 sub-step maps k_c and k_G (columns 6, 7) constant. The
-    matrix exponential leaves round-off there (|entry| ≤ 1e-12 relative to its column); the
-    kernels skip those terms, so P must hold exact zeros to keep them equal to z @ P."""
-    for j in range(P.shape[1]):
+def _structure(n_columns: int) -> np.ndarray:
+    """(8, n_columns) bool: where a matrix acting on rows z from the right may be nonzero by
+    the model. Columns 0-5 by ``_STATE_INPUTS``; then either (n_columns == 8, a sub-step map)
+    k_c and k_G carried over, or (the period matrix P) the α samples, which depend on what α
+    depends on."""
+    mask = np.zeros((8, n_columns), dtype=bool)
+    for j in range(n_columns):
         if j < 6:
             inputs = _STATE_INPUTS[j]
-        elif P.shape[1] == 8:  # a sub-step map: k_c, k_G carried over
+        elif n_columns == 8:
             inputs = (j,)
         else:
             inputs = _STATE_INPUTS[ALPHA]
-        outside = np.setdiff1d(np.arange(8), inputs)
-        scale = np.abs(P[:, j]).max()
-        if np.abs(P[outside, j]).max(initial=0.0) > 1e-12 * scale:
-            raise AssertionError(f"P[:, {j}] is not of the model's structure: {P[:, j]}")
-        P[outside, j] = 0.0
+        mask[list(inputs), j] = True
+    return mask
+
+
+def _impose_structure(P: np.ndarray) -> None:
+    """Set the entries of P (..., 8, n_columns) outside the model's structure (``_structure``)
+    to exact zeros. The matrix exponential leaves round-off there (|entry| ≤ 1e-12 relative to
+    its column); the kernels skip those terms, so P must hold exact zeros to keep them equal to
+    z @ P."""
+    outside = ~_structure(P.shape[-1])
+    scale = np.abs(P).max(axis=-2, keepdims=True)
+    if (np.abs(P) * outside > 1e-12 * scale).any():
+        raise AssertionError(f"a step matrix is not of the model's structure: {P}")
+    P[..., outside] = 0.0
 
 
 @functools.lru_cache(maxsize=64)
@@ -261,14 +270,15 @@ def _step_matrices(params: VehicleParams, control_period: float
     powers = [np.eye(8)]  # (E_s^j)^T: j sub-steps on rows z
     for _ in range(n_sub):
         powers.append(powers[-1] @ E_s.T)
+    powers = np.array(powers)
     E_bT = np.array(E_b.T)
-    for E in (*powers, E_bT):
-        _impose_structure(E)
+    _impose_structure(powers)
+    _impose_structure(E_bT)
     E_full = scipy.linalg.expm(M * control_period)  # exact at the period, not the product
     alpha_samples = [E[:, ALPHA] for E in powers[1:]]  # α at each sub-step end
     P = np.ascontiguousarray(np.vstack([E_full[:6], np.array(alpha_samples)]).T)
     _impose_structure(P)
-    out = (P, np.ascontiguousarray(np.array(powers)), np.ascontiguousarray(E_bT))
+    out = (P, powers, E_bT)
     for m in out:
         m.setflags(write=False)
     return out
