@@ -15,9 +15,13 @@ from importlib.metadata import PackageNotFoundError, version
 
 import gymnasium as gym
 
-from .env import SupercavDepthEnv
-from .params import VehicleParams
-from .vector import SupercavDepthVectorEnv
+from . import _kernel_cache
+
+_kernel_cache.drop_stale()  # before any kernel module is imported (see _kernel_cache)
+
+from .env import SupercavDepthEnv  # noqa: E402
+from .params import VehicleParams  # noqa: E402
+from .vector import SupercavDepthVectorEnv  # noqa: E402
 
 try:
     __version__ = version("supercav-env")

@@ -218,38 +218,32 @@ def _augmented_generator(params: VehicleParams, beyond: bool = False) -> np.ndar
 
 _STATE_INPUTS = ((0, 1, 2, 3, 4, 5, 6, 7), (1, 2, 3, 4, 5, 6, 7), (2, 3, 4, 5, 6, 7),
                  (2, 3, 4, 5, 6, 7), (4, 6), (5, 7))
-"""The inputs z_k (rows of P) each state output (column of P) depends on, by the model: nothing
-depends on y and only y on θ (eqs. 5-7); the servo lag gives k from k and k_c alone, the ramp G
-from G and k_G alone. The α samples depend on α, ω, k, G, k_c, k_G, like the α column."""
+"""The inputs z_k each state output depends on over a sub-step, by the model: nothing depends
+on y and only y on θ (eqs. 5-7); the servo lag gives k from k and k_c alone, the ramp G from G
+and k_G alone. So every α sample depends on α, ω, k, G, k_c, k_G only (``_dot6``)."""
 
 
-def _structure(n_columns: int) -> np.ndarray:
-    """(8, n_columns) bool: where a matrix acting on rows z from the right may be nonzero by
-    the model. Columns 0-5 by ``_STATE_INPUTS``; then either (n_columns == 8, a sub-step map)
-    k_c and k_G carried over, or (the period matrix P) the α samples, which depend on what α
-    depends on."""
-    mask = np.zeros((8, n_columns), dtype=bool)
-    for j in range(n_columns):
-        if j < 6:
-            inputs = _STATE_INPUTS[j]
-        elif n_columns == 8:
-            inputs = (j,)
-        else:
-            inputs = _STATE_INPUTS[ALPHA]
+def _substep_structure() -> np.ndarray:
+    """(8, 8) bool: where a sub-step map (acting on rows z from the right) may be nonzero by the
+    model: outputs 0-5 by ``_STATE_INPUTS``, k_c and k_G carried over."""
+    mask = np.zeros((8, 8), dtype=bool)
+    for j, inputs in enumerate((*_STATE_INPUTS, (6,), (7,))):
         mask[list(inputs), j] = True
     return mask
 
 
-def _impose_structure(P: np.ndarray) -> None:
-    """Set the entries of P (..., 8, n_columns) outside the model's structure (``_structure``)
-    to exact zeros. The matrix exponential leaves round-off there (|entry| ≤ 1e-12 relative to
-    its column); the kernels skip those terms, so P must hold exact zeros to keep them equal to
-    z @ P."""
-    outside = ~_structure(P.shape[-1])
-    scale = np.abs(P).max(axis=-2, keepdims=True)
-    if (np.abs(P) * outside > 1e-12 * scale).any():
-        raise AssertionError(f"a step matrix is not of the model's structure: {P}")
-    P[..., outside] = 0.0
+_SUBSTEP_STRUCTURE = _substep_structure()
+
+
+def _impose_structure(E: np.ndarray) -> None:
+    """Check that the sub-step maps E (..., 8, 8) hold exact zeros outside the model's structure
+    (``_SUBSTEP_STRUCTURE``), which the switched path and the α samples skip; round-off of at
+    most 1e-12 of a column's largest entry is set to zero, more raises."""
+    outside = ~_SUBSTEP_STRUCTURE
+    scale = np.abs(E).max(axis=-2, keepdims=True)
+    if (np.abs(E) * outside > 1e-12 * scale).any():
+        raise AssertionError(f"a sub-step map is not of the model's structure: {E}")
+    E[..., outside] = 0.0
 
 
 @functools.lru_cache(maxsize=64)
@@ -276,8 +270,10 @@ def _step_matrices(params: VehicleParams, control_period: float
     _impose_structure(E_bT)
     E_full = scipy.linalg.expm(M * control_period)  # exact at the period, not the product
     alpha_samples = [E[:, ALPHA] for E in powers[1:]]  # α at each sub-step end
+    # The α samples inherit the sub-step maps' exact zeros (for y and θ); the six state columns
+    # keep expm's round-off there (≤ 1e-14 of the column) and the kernels sum all eight terms
+    # for them: the very numbers the shipped agents were trained on.
     P = np.ascontiguousarray(np.vstack([E_full[:6], np.array(alpha_samples)]).T)
-    _impose_structure(P)
     out = (P, powers, E_bT)
     for m in out:
         m.setflags(write=False)
@@ -292,6 +288,14 @@ def _dot6(al: float, om: float, k: float, g: float, kc: float, kg: float, p2: fl
     """One output that depends on [α, ω, k, G, k_c, k_G] (α, ω and every α sample), the terms
     in this order in every kernel."""
     return al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7
+
+
+@numba.njit(cache=True, inline="always")
+def _dot8(y: float, th: float, al: float, om: float, k: float, g: float, kc: float, kg: float,
+          p0: float, p1: float, p2: float, p3: float, p4: float, p5: float, p6: float,
+          p7: float) -> float:
+    """One state output of the period map: all eight terms, in this order in every kernel."""
+    return (y * p0 + th * p1 + al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7)
 
 
 @numba.njit(cache=True, inline="always")
@@ -361,25 +365,20 @@ def _linear_map(y: np.ndarray, th: np.ndarray, al: np.ndarray, om: np.ndarray, k
                 g: np.ndarray, kc: np.ndarray, kg: np.ndarray, P: np.ndarray, ny: np.ndarray,
                 nth: np.ndarray, nal: np.ndarray, nom: np.ndarray, nk: np.ndarray,
                 ng: np.ndarray, peak: np.ndarray) -> None:
-    """The exact linear map of one period for every vehicle: the new rows ny..ng (each output, a
-    column of P, from the inputs it depends on, ``_STATE_INPUTS``) and the largest |α| of the
-    step's start and 1 ms samples into ``peak``. One loop per output, over the vehicles: the
-    compiler vectorises each (kept a function of its own, on plain rows, so that it does)."""
+    """The exact linear map of one period for every vehicle: the new rows ny..ng (each a column
+    of P, all eight terms) and the largest |α| of the step's start and 1 ms samples into
+    ``peak`` (each sample from the six inputs it depends on, ``_STATE_INPUTS``). One loop per
+    output, over the vehicles: the compiler vectorises each (kept a function of its own, on
+    plain rows, so that it does)."""
     n = y.shape[0]
-    for i in range(n):
-        ny[i] = (y[i] * P[0, 0] + th[i] * P[1, 0] + al[i] * P[2, 0] + om[i] * P[3, 0]
-                 + k[i] * P[4, 0] + g[i] * P[5, 0] + kc[i] * P[6, 0] + kg[i] * P[7, 0])
-    for i in range(n):
-        nth[i] = (th[i] * P[1, 1] + al[i] * P[2, 1] + om[i] * P[3, 1] + k[i] * P[4, 1]
-                  + g[i] * P[5, 1] + kc[i] * P[6, 1] + kg[i] * P[7, 1])
-    for j in range(2, 4):
-        out = nal if j == 2 else nom
-        p2, p3, p4, p5, p6, p7 = P[2, j], P[3, j], P[4, j], P[5, j], P[6, j], P[7, j]
+    for j in range(6):  # the state: all eight terms (see _step_matrices)
+        out = (ny, nth, nal, nom, nk, ng)[j]
+        p0, p1, p2, p3, p4, p5, p6, p7 = (P[0, j], P[1, j], P[2, j], P[3, j], P[4, j], P[5, j],
+                                          P[6, j], P[7, j])
         for i in range(n):
-            out[i] = _dot6(al[i], om[i], k[i], g[i], kc[i], kg[i], p2, p3, p4, p5, p6, p7)
+            out[i] = _dot8(y[i], th[i], al[i], om[i], k[i], g[i], kc[i], kg[i],
+                           p0, p1, p2, p3, p4, p5, p6, p7)
     for i in range(n):
-        nk[i] = k[i] * P[4, 4] + kc[i] * P[6, 4]
-        ng[i] = g[i] * P[5, 5] + kg[i] * P[7, 5]
         peak[i] = abs(al[i])
     # The α samples four at a time (the inputs loaded once for four columns of P), then the rest.
     # max, not np.fmax, here: NaN never reaches it unnoticed (a NaN input makes the new state
@@ -480,14 +479,9 @@ def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray,
         for r in range(6):
             w[r] = z[r]
         return peak
-    w[0] = (y * P[0, 0] + th * P[1, 0] + al * P[2, 0] + om * P[3, 0] + k * P[4, 0] + g * P[5, 0]
-            + kc * P[6, 0] + kg * P[7, 0])
-    w[1] = (th * P[1, 1] + al * P[2, 1] + om * P[3, 1] + k * P[4, 1] + g * P[5, 1]
-            + kc * P[6, 1] + kg * P[7, 1])
-    for j in range(2, 4):
-        w[j] = _dot6(al, om, k, g, kc, kg, P[2, j], P[3, j], P[4, j], P[5, j], P[6, j], P[7, j])
-    w[4] = k * P[4, 4] + kc * P[6, 4]
-    w[5] = g * P[5, 5] + kg * P[7, 5]
+    for j in range(6):
+        w[j] = _dot8(y, th, al, om, k, g, kc, kg, P[0, j], P[1, j], P[2, j], P[3, j], P[4, j],
+                     P[5, j], P[6, j], P[7, j])
     return peak
 
 

@@ -176,3 +176,27 @@ def test_returned_observations_and_infos_stay_as_returned() -> None:
         assert data_equivalence(out, copied)
     with pytest.raises(ValueError, match="read-only"):
         returned[-1][-1]["alpha"][0] = 0.0
+
+
+def test_compiled_kernels_are_dropped_when_a_kernel_module_changes(tmp_path) -> None:
+    """numba revalidates a cached kernel against its own file only; the package drops its
+    compiled kernels when any kernel module changed (a kernel calls kernels of the others)."""
+    from pathlib import Path
+
+    from supercav_env import _kernel_cache
+
+    package = Path(supercav_env.__file__).parent
+    for name in _kernel_cache.KERNEL_MODULES:
+        (tmp_path / name).write_bytes((package / name).read_bytes())
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    (cache / "task.step_one_kernel-1.py311.nbi").write_text("stale")
+    _kernel_cache.drop_stale(tmp_path)
+    assert not list(cache.glob("*.nbi")) and (cache / "kernels.sha256").exists()
+    (cache / "task.step_one_kernel-1.py311.nbi").write_text("current")
+    _kernel_cache.drop_stale(tmp_path)  # nothing changed: kept
+    assert list(cache.glob("*.nbi"))
+    with open(tmp_path / "dynamics.py", "a", encoding="utf-8") as f:
+        f.write("# edited\n")
+    _kernel_cache.drop_stale(tmp_path)
+    assert not list(cache.glob("*.nbi"))
