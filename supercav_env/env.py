@@ -337,7 +337,9 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             obs = self.task.observe(w[:N_STATE, None], w[_INTEGRAL], w[_TARGET])[0]
         if self._noise:
             obs = obs + self._noise * self.np_random.standard_normal(obs.shape)
-            obs = np.clip(obs, -OBSERVATION_BOUND, OBSERVATION_BOUND).astype(np.float32)
+            # np.clip's values, without its Python wrapper (a tenth of the step's time)
+            obs = np.minimum(np.maximum(obs, -OBSERVATION_BOUND), OBSERVATION_BOUND
+                             ).astype(np.float32)
         if self._delayed.maxlen == 1:
             return obs
         self._delayed.append(obs)

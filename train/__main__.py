@@ -94,7 +94,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--vec", choices=("dummy", "native"), default="dummy",
                    help="vector env for n_envs > 1 (as for python -m train ppo)")
     p.add_argument("--eval-every", type=int, default=None,
-                   help="timesteps between EvalCallback evaluations (default 200000)")
+                   help="timesteps between EvalCallback evaluations (default 500000)")
     p.add_argument("--checkpoint-every", type=int, default=None,
                    help="timesteps between checkpoints, the points a trial resumes from "
                         "(default 100000)")

@@ -48,8 +48,8 @@ EVAL_SEED_BASE = 900_000
 """Reset seed of the EvalCallback's env (run seed s: EVAL_SEED_BASE + s)."""
 EVAL_EPISODES = 20
 """Episodes per EvalCallback evaluation."""
-EVAL_EVERY = 200_000
-"""Timesteps between EvalCallback evaluations (summed over envs): 10 over the 2M-step PPO run;
+EVAL_EVERY = 500_000
+"""Timesteps between EvalCallback evaluations (summed over envs): 4 over the 2M-step PPO run;
 each is EVAL_EPISODES deterministic episodes (about 2 s), and evaluations do not influence
 learning."""
 CHECKPOINT_EVERY = 100_000
