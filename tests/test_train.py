@@ -307,3 +307,41 @@ def test_shipped_agent_follows_the_env_control_period():
     assert shipped_folder("ppo", slow) == AGENTS_DIR / "ppo_240ms"
     with pytest.warns(UserWarning, match="trained at a 0.02 s control period, the env runs at 0.24"):
         assert shipped_folder("sac", slow) == AGENTS_DIR / "sac"
+
+
+def _without_wall_time(infos: list[dict]) -> list[dict]:
+    """Infos without Monitor's episode wall-clock time ``t`` (it differs between two runs)."""
+    return [{k: ({**v, "t": None} if k == "episode" else v) for k, v in i.items()} for i in infos]
+
+
+def test_fresh_info_dummy_vec_env_equals_sb3s_dummy_vec_env() -> None:
+    """The training VecEnv without the per-step deep copy of the infos: the same observations,
+    rewards, dones and infos as SB3's DummyVecEnv over autoresets (full random rudder ends
+    episodes at the α-limit), and the infos it handed out stay as they were."""
+    import copy
+
+    from gymnasium.utils.env_checker import data_equivalence
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from train.dummyvec import FreshInfoDummyVecEnv
+
+    make = [lambda: Monitor(gym.make("SupercavDepth-v0", domain_randomization=True))] * 3
+    fresh, reference = FreshInfoDummyVecEnv(make), DummyVecEnv(make)
+    fresh.seed(7)
+    reference.seed(7)
+    assert np.array_equal(fresh.reset(), reference.reset())
+    rng = np.random.default_rng(7)
+    handed_out, kept, ended = [], [], 0
+    for _ in range(400):
+        actions = rng.uniform(-1, 1, (3, 1)).astype(np.float32)
+        fresh.step_async(actions)
+        reference.step_async(actions)
+        (o1, r1, d1, i1), (o2, r2, d2, i2) = fresh.step_wait(), reference.step_wait()
+        assert np.array_equal(o1, o2) and np.array_equal(r1, r2) and np.array_equal(d1, d2)
+        assert data_equivalence(_without_wall_time(i1), _without_wall_time(i2))
+        handed_out.append(i1)
+        kept.append(copy.deepcopy(i1))
+        ended += int(d1.sum())
+    assert ended >= 5
+    assert all(data_equivalence(a, b) for a, b in zip(handed_out, kept))

@@ -10,7 +10,7 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   n_envs: 8
-  n_timesteps: 2000000
+  n_timesteps: 2000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   n_steps: 256
@@ -33,6 +33,5 @@ seeds:
   eval_callback_env: 900001
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 1 --timesteps 2000000 --out /work/exp/final_s1
-  --no-progress-bar --checkpoint-every 500000
-wall_clock_s: 767.9
+command: python -m train ppo --seed 1 --out /work/exp/final4_s1
+wall_clock_s: 640.2
