@@ -31,6 +31,24 @@ _TERM_LAYOUT = tuple((key, f"_{key}", len(COMPUTED_INFOS) + j)
                      for j, key in enumerate(REWARD_TERMS))  # (key, mask's key, info row)
 
 
+@numba.njit(cache=True, inline="always")
+def _drawn_start(state: np.ndarray, i: int, u: np.ndarray, start: np.ndarray) -> None:
+    """Vehicle i's fresh start into ``state`` from its three U(−1, 1) draws ``u`` (depth, α, ω),
+    as the single env's ``start_state``; ``start`` is the env's ``_start_consts``."""
+    alpha = start[2] + u[1] * start[3]
+    state[Y, i] = -(start[0] + u[0] * start[1])
+    state[THETA, i], state[ALPHA, i] = alpha, alpha
+    state[OMEGA, i] = u[2] * start[4]
+    state[RUDDER, i], state[WEIGHT, i], state[SPEED, i] = start[5], start[6], start[7]
+
+
+@numba.njit(cache=True)
+def _drawn_starts(state: np.ndarray, rows: np.ndarray, u: np.ndarray, start: np.ndarray) -> None:
+    """``_drawn_start`` for vehicles ``rows``, ``u`` (len(rows), 3) their draws."""
+    for j in range(rows.shape[0]):
+        _drawn_start(state, rows[j], u[j], start)
+
+
 @numba.njit(cache=True)
 def _fast_step(state: np.ndarray, action: np.ndarray, hold: np.ndarray, draws: np.ndarray,
                cursor: np.ndarray, start: np.ndarray, PT: np.ndarray, E_s_pow: np.ndarray,
@@ -62,8 +80,6 @@ def _fast_step(state: np.ndarray, action: np.ndarray, hold: np.ndarray, draws: n
         return -1
     for i in range(n, m):  # the padding holds its trim rudder
         clipped[i], command[i] = 0.0, k_0 + 0.0 * k_auth
-    (depth_0, depth_span, alpha_0, alpha_span, omega_span, k_trim, weight_0,
-     speed) = start[0], start[1], start[2], start[3], start[4], start[5], start[6], start[7]
     _step_kernel(state, command, rate, PT, E_s_pow, E_b, limit, 1, hold, new, peak)
     n_out = 0
     for i in range(n):
@@ -73,11 +89,7 @@ def _fast_step(state: np.ndarray, action: np.ndarray, hold: np.ndarray, draws: n
             if cursor[i] == draws.shape[1]:
                 exhausted[n_out] = i
                 n_out += 1
-            alpha = alpha_0 + draws[i, j, 1] * alpha_span
-            new[Y, i] = -(depth_0 + draws[i, j, 0] * depth_span)
-            new[THETA, i], new[ALPHA, i] = alpha, alpha
-            new[OMEGA, i] = draws[i, j, 2] * omega_span
-            new[RUDDER, i], new[WEIGHT, i], new[SPEED, i] = k_trim, weight_0, speed
+            _drawn_start(new, i, draws[i, j], start)
             integral[i], prev_action[i], steps[i] = 0.0, 0.0, 0.0
     if not _task_kernel(new, peak, clipped, command, prev_action, integral, steps, target, hold,
                         c, obs, info, terminated, truncated, cause, reward):
@@ -175,27 +187,22 @@ class SupercavDepthVectorEnv(VectorEnv):
         d, task = self.start, self.task
         self._start_consts = np.array([
             task.target_depth, d.depth, task.alpha_0, d.alpha, d.omega, task.k_0,
-            float(weight(self.params, 0.0)), self.params.speed])  # as _reset_rows
+            float(weight(self.params, 0.0)), self.params.speed])  # for _drawn_start
 
     # --- internals ------------------------------------------------------------------------------
     def _reset_rows(self, rows: np.ndarray) -> None:
         """Draw new starts for vehicles ``rows``, each from its own stream."""
-        if self._options is not None and "state" in self._options:
-            starts = [start_state(self.task, self.start, self._rngs[0], self._options)] * len(rows)
-            cols = {k: np.array([s[k] for s in starts]) for k in starts[0]}
-        else:
-            u = self._start_draws(rows)  # (len(rows), 3): depth, α, ω, as the single env draws
-            d, task = self.start, self.task
-            alpha = task.alpha_0 + u[:, 1] * d.alpha
-            cols = {"depth": task.target_depth + u[:, 0] * d.depth, "theta": alpha,
-                    "alpha": alpha, "omega": u[:, 2] * d.omega, "rudder": np.full(len(rows), task.k_0)}
-        fresh = self.plant.initial_state(-cols["depth"], cols["theta"], cols["alpha"],
-                                         cols["omega"], cols["rudder"])
         # A state array is never written once made (the infos returned are views of it):
         self._state = self._state.copy()
-        self._state[:, rows] = fresh
+        if self._options is not None and "state" in self._options:
+            s = start_state(self.task, self.start, self._rngs[0], self._options)
+            self._state[:, rows] = self.plant.initial_state(
+                -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])
+            self._prev_action[rows] = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
+        else:  # (len(rows), 3) draws: depth, α, ω, as the single env draws them
+            _drawn_starts(self._state, rows, self._start_draws(rows), self._start_consts)
+            self._prev_action[rows] = 0.0  # the trim rudder
         self._integral[rows] = 0.0
-        self._prev_action[rows] = (cols["rudder"] - self.task.k_0) / self.params.rudder_authority
         self._steps[rows] = 0
 
     def _start_draws(self, rows: np.ndarray) -> np.ndarray:
@@ -206,7 +213,8 @@ class SupercavDepthVectorEnv(VectorEnv):
         per step instead of a Python call per vehicle.
         """
         if self.observation_noise:  # noise draws interleave: draw one vehicle at a time
-            return np.array([self._rngs[i].uniform(-1.0, 1.0, size=3) for i in rows])
+            return np.array([self._rngs[i].uniform(-1.0, 1.0, size=3) for i in rows]
+                            ).reshape(len(rows), 3)
         empty = rows[self._cursor[rows] >= _BLOCK]
         for i in empty:
             self._refill(i)
@@ -241,7 +249,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         """As the single env: Gaussian noise on the float32 observation, clipped again; each
         vehicle's draws from its own stream."""
         rngs = self._rngs if rows is None else [self._rngs[i] for i in rows]
-        noise = np.stack([g.standard_normal(obs.shape[1]) for g in rngs])
+        noise = np.array([g.standard_normal(obs.shape[1]) for g in rngs]).reshape(obs.shape)
         return np.clip(obs + self.observation_noise * noise, -OBSERVATION_BOUND,
                        OBSERVATION_BOUND).astype(np.float32)
 

@@ -200,3 +200,12 @@ def test_compiled_kernels_are_dropped_when_a_kernel_module_changes(tmp_path) -> 
         f.write("# edited\n")
     _kernel_cache.drop_stale(tmp_path)
     assert not list(cache.glob("*.nbi"))
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.01])
+def test_a_reset_mask_of_no_vehicle_changes_nothing(noise: float) -> None:
+    envs = gym.make_vec("SupercavDepth-v0", num_envs=3, observation_noise=noise)
+    first, _ = envs.reset(seed=0)
+    obs, infos = envs.reset(options={"reset_mask": np.zeros(3, dtype=bool)})
+    np.testing.assert_array_equal(obs, first)
+    assert not infos["_depth"].any()
