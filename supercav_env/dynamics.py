@@ -246,15 +246,52 @@ def _impose_structure(E: np.ndarray) -> None:
     E[..., outside] = 0.0
 
 
+_EQUILIBRIUM = (6, 7)
+"""Columns of the period map P that give α* and ω* (``_steady_state``)."""
+_FIRST_SAMPLE = 8
+"""Column of P of the first α sample."""
+_SAMPLE_BLOCK = 5
+"""α samples per pass over the vehicles in ``_linear_map`` (5 and 10 run alike, 4 and 20 slower:
+the loop over a block is unrolled)."""
+
+
+def _steady_state(M: np.ndarray, params: VehicleParams) -> np.ndarray:
+    """(8, 2): z ↦ [α*, ω*], the steady angle of attack and pitch rate for z's weight G and
+    command k_c with the ramp held (k_G = 0): α̇ = ω̇ = k̇ = 0 in eqs. (3)-(5) and the servo, so
+    k* = k_c and Θ̇ = ω* (a steady turn). Solves M[2:5, 2:5] x = −M[2:5, 5:7] [G, k_c]."""
+    try:
+        x = -np.linalg.solve(M[2:5, 2:5], M[2:5, 5:7])  # rows α*, ω*, k*; per G, per k_c
+    except np.linalg.LinAlgError:
+        x = np.full((3, 2), np.nan)
+    if not (np.isfinite(x).all() and np.allclose(x[2], [0.0, 1.0], rtol=0.0, atol=1e-12)):
+        raise ValueError(
+            "params: the linear regime of eqs. (3)-(4) has no steady state (its α, ω block is "
+            "singular), got moment_alpha_stable="
+            f"{params.moment_alpha_stable!r}, moment_omega={params.moment_omega!r}, "
+            f"lift_alpha={params.lift_alpha!r}, lift_omega={params.lift_omega!r}; allowed: "
+            "coefficients with a nonzero short-period determinant")
+    out = np.zeros((8, 2))
+    out[5:7] = x[:2].T
+    return out
+
+
 @functools.lru_cache(maxsize=64)
 def _step_matrices(params: VehicleParams, control_period: float
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Matrices of one period for a configuration, all acting on rows z (N, 8) from the right.
 
-    P (8, 6 + n_sub): z ↦ the state [y, θ, α, ω, k, G] one period later (first 6 columns)
-    and α at each of the n_sub sub-step ends (the rest), in the linear regime;
+    P (8, 8 + n_sub): z ↦ the state [y, θ, α, ω, k, G] one period later (columns 0-5), the
+    steady α* and ω* of the step's weight and command (columns 6-7, ``_EQUILIBRIUM``) and α at
+    each of the n_sub sub-step ends (the rest, from ``_FIRST_SAMPLE``), in the linear regime;
     E_s_pow (n_sub + 1, 8, 8): j sub-steps in the linear regime (E_s_pow[1] is one);
     E_b (8, 8): one sub-step in the fins-lost regime.
+    All hold exact zeros where the model's structure has them (``_impose_structure``; expm
+    leaves round-off of about 1e-16 there), and the kernels skip those terms.
+
+    The kernels take an α sample from the deviations of α, ω and k from the steady state
+    (``_alpha_sample``): α_j = α* + q_α (α − α*) + q_ω (ω − ω*) + q_k (k − k_c) + q_G k_G, where
+    q are the sample's column of P. That is the same linear map (the steady state, with the ramp
+    held, stays put: α_j = α* there), in four products instead of six.
     """
     n_sub = max(1, math.ceil(control_period / MAX_SUBSTEP - 1e-9))
     h = control_period / n_sub
@@ -268,12 +305,10 @@ def _step_matrices(params: VehicleParams, control_period: float
     E_bT = np.array(E_b.T)
     _impose_structure(powers)
     _impose_structure(E_bT)
-    E_full = scipy.linalg.expm(M * control_period)  # exact at the period, not the product
-    alpha_samples = [E[:, ALPHA] for E in powers[1:]]  # α at each sub-step end
-    # The α samples inherit the sub-step maps' exact zeros (for y and θ); the six state columns
-    # keep expm's round-off there (≤ 1e-14 of the column) and the kernels sum all eight terms
-    # for them: the very numbers the shipped agents were trained on.
-    P = np.ascontiguousarray(np.vstack([E_full[:6], np.array(alpha_samples)]).T)
+    E_fullT = np.array(scipy.linalg.expm(M * control_period).T)  # exact at the period
+    _impose_structure(E_fullT)
+    alpha_samples = np.array([E[:, ALPHA] for E in powers[1:]]).T  # α at each sub-step end
+    P = np.ascontiguousarray(np.hstack([E_fullT[:, :6], _steady_state(M, params), alpha_samples]))
     out = (P, powers, E_bT)
     for m in out:
         m.setflags(write=False)
@@ -285,33 +320,66 @@ def _step_matrices(params: VehicleParams, control_period: float
 @numba.njit(cache=True, inline="always")
 def _dot6(al: float, om: float, k: float, g: float, kc: float, kg: float, p2: float, p3: float,
           p4: float, p5: float, p6: float, p7: float) -> float:
-    """One output that depends on [α, ω, k, G, k_c, k_G] (α, ω and every α sample), the terms
-    in this order in every kernel."""
+    """An output that depends on [α, ω, k, G, k_c, k_G] (α and ω), the terms in this order in
+    every kernel."""
     return al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7
+
+
+@numba.njit(cache=True, inline="always")
+def _dot7(th: float, al: float, om: float, k: float, g: float, kc: float, kg: float,
+          p1: float, p2: float, p3: float, p4: float, p5: float, p6: float, p7: float) -> float:
+    """The pitch output: all inputs but the altitude."""
+    return th * p1 + al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7
 
 
 @numba.njit(cache=True, inline="always")
 def _dot8(y: float, th: float, al: float, om: float, k: float, g: float, kc: float, kg: float,
           p0: float, p1: float, p2: float, p3: float, p4: float, p5: float, p6: float,
           p7: float) -> float:
-    """One state output of the period map: all eight terms, in this order in every kernel."""
-    return (y * p0 + th * p1 + al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7)
+    """The altitude output: all eight inputs (``_STATE_INPUTS``)."""
+    return y * p0 + th * p1 + al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7
 
 
 @numba.njit(cache=True, inline="always")
-def _row_times(z: np.ndarray, E: np.ndarray, out: np.ndarray) -> None:
-    """out = z @ E for z (8,) and a sub-step map E (8, 8) of the model's structure
-    (``_impose_structure``): only the terms that can be nonzero, in the order of the full sum,
-    so the same bits as the full sum."""
-    out[0] = (z[0] * E[0, 0] + z[1] * E[1, 0] + z[2] * E[2, 0] + z[3] * E[3, 0] + z[4] * E[4, 0]
-              + z[5] * E[5, 0] + z[6] * E[6, 0] + z[7] * E[7, 0])
-    out[1] = (z[1] * E[1, 1] + z[2] * E[2, 1] + z[3] * E[3, 1] + z[4] * E[4, 1] + z[5] * E[5, 1]
-              + z[6] * E[6, 1] + z[7] * E[7, 1])
+def _deviations(al: float, om: float, k: float, g: float, kc: float, P: np.ndarray
+                ) -> tuple[float, float, float, float]:
+    """(α*, α − α*, ω − ω*, k − k_c): the steady state of the step's weight and command
+    (P's columns ``_EQUILIBRIUM``) and the deviations from it that the α samples take."""
+    a_eq = g * P[5, 6] + kc * P[6, 6]
+    w_eq = g * P[5, 7] + kc * P[6, 7]
+    return a_eq, al - a_eq, om - w_eq, k - kc
+
+
+@numba.njit(cache=True, inline="always")
+def _alpha_sample(a_eq: float, da: float, dw: float, dk: float, kg: float, q2: float,
+                  q3: float, q4: float, q7: float) -> float:
+    """α at a sub-step end: α* plus the deviations' part and the ramp's (P's column of that
+    sample, rows α, ω, k, k_G), the terms in this order in every kernel."""
+    return a_eq + (da * q2 + dw * q3 + dk * q4 + kg * q7)
+
+
+@numba.njit(cache=True, inline="always")
+def _state_row(z: np.ndarray, E: np.ndarray, out: np.ndarray) -> None:
+    """out[:6] = the state part of z @ E for z (8,) and a map E (8, ≥ 6) of the model's
+    structure (``_impose_structure``): each output over the inputs it depends on only, by the
+    helpers of the batched period map (``_linear_map``), so a vehicle gets the same bits alone
+    or in a batch."""
+    out[0] = _dot8(z[0], z[1], z[2], z[3], z[4], z[5], z[6], z[7], E[0, 0], E[1, 0], E[2, 0],
+                   E[3, 0], E[4, 0], E[5, 0], E[6, 0], E[7, 0])
+    out[1] = _dot7(z[1], z[2], z[3], z[4], z[5], z[6], z[7], E[1, 1], E[2, 1], E[3, 1], E[4, 1],
+                   E[5, 1], E[6, 1], E[7, 1])
     for j in range(2, 4):
         out[j] = _dot6(z[2], z[3], z[4], z[5], z[6], z[7], E[2, j], E[3, j], E[4, j], E[5, j],
                        E[6, j], E[7, j])
     out[4] = z[4] * E[4, 4] + z[6] * E[6, 4]
     out[5] = z[5] * E[5, 5] + z[7] * E[7, 5]
+
+
+@numba.njit(cache=True, inline="always")
+def _row_times(z: np.ndarray, E: np.ndarray, out: np.ndarray) -> None:
+    """out = z @ E for z (8,) and a sub-step map E (8, 8) of the model's structure: the state
+    by ``_state_row``, the command and the ramp rate carried over."""
+    _state_row(z, E, out)
     out[6] = z[6] * E[6, 6]
     out[7] = z[7] * E[7, 7]
 
@@ -346,14 +414,14 @@ def _first_exit(al: float, om: float, k: float, g: float, kc: float, kg: float, 
                 limit: float) -> tuple[int, float]:
     """(the first sub-step whose end leaves ±α_S, n_sub if none; the largest |α| before it,
     the step's start included). A vehicle already beyond α_S leaves at sub-step 0."""
-    n_sub = PT.shape[1] - 6
+    n_sub = PT.shape[1] - _FIRST_SAMPLE
     p = abs(al)
     if p > limit:
         return 0, p
+    a_eq, da, dw, dk = _deviations(al, om, k, g, kc, PT)
     for s in range(n_sub):
-        j = 6 + s
-        a = abs(_dot6(al, om, k, g, kc, kg, PT[2, j], PT[3, j], PT[4, j], PT[5, j], PT[6, j],
-                      PT[7, j]))
+        j = _FIRST_SAMPLE + s
+        a = abs(_alpha_sample(a_eq, da, dw, dk, kg, PT[2, j], PT[3, j], PT[4, j], PT[7, j]))
         if a > limit:
             return s, p
         p = np.fmax(p, a)
@@ -366,47 +434,59 @@ def _linear_map(y: np.ndarray, th: np.ndarray, al: np.ndarray, om: np.ndarray, k
                 nth: np.ndarray, nal: np.ndarray, nom: np.ndarray, nk: np.ndarray,
                 ng: np.ndarray, peak: np.ndarray) -> None:
     """The exact linear map of one period for every vehicle: the new rows ny..ng (each a column
-    of P, all eight terms) and the largest |α| of the step's start and 1 ms samples into
-    ``peak`` (each sample from the six inputs it depends on, ``_STATE_INPUTS``). One loop per
-    output, over the vehicles: the compiler vectorises each (kept a function of its own, on
-    plain rows, so that it does)."""
+    of P, over the inputs it depends on, as ``_state_row``) and the largest |α| of the step's
+    start and 1 ms samples into ``peak`` (each sample from the six inputs it depends on,
+    ``_STATE_INPUTS``). One loop per output, over the vehicles: the compiler vectorises each
+    (kept a function of its own, on plain rows, so that it does)."""
     n = y.shape[0]
-    for j in range(6):  # the state: all eight terms (see _step_matrices)
-        out = (ny, nth, nal, nom, nk, ng)[j]
-        p0, p1, p2, p3, p4, p5, p6, p7 = (P[0, j], P[1, j], P[2, j], P[3, j], P[4, j], P[5, j],
-                                          P[6, j], P[7, j])
-        for i in range(n):
-            out[i] = _dot8(y[i], th[i], al[i], om[i], k[i], g[i], kc[i], kg[i],
-                           p0, p1, p2, p3, p4, p5, p6, p7)
     for i in range(n):
-        peak[i] = abs(al[i])
-    # The α samples four at a time (the inputs loaded once for four columns of P), then the rest.
-    # max, not np.fmax, here: NaN never reaches it unnoticed (a NaN input makes the new state
-    # NaN, which the task rejects), and the compiler vectorises this form best.
-    m = P.shape[1]
-    j = 6
-    while j + 4 <= m:
-        a2, a3, a4, a5, a6, a7 = P[2, j], P[3, j], P[4, j], P[5, j], P[6, j], P[7, j]
-        b2, b3, b4, b5, b6, b7 = (P[2, j + 1], P[3, j + 1], P[4, j + 1], P[5, j + 1],
-                                  P[6, j + 1], P[7, j + 1])
-        c2, c3, c4, c5, c6, c7 = (P[2, j + 2], P[3, j + 2], P[4, j + 2], P[5, j + 2],
-                                  P[6, j + 2], P[7, j + 2])
-        d2, d3, d4, d5, d6, d7 = (P[2, j + 3], P[3, j + 3], P[4, j + 3], P[5, j + 3],
-                                  P[6, j + 3], P[7, j + 3])
-        for i in range(n):
-            x2, x3, x4, x5, x6, x7 = al[i], om[i], k[i], g[i], kc[i], kg[i]
-            s0 = abs(_dot6(x2, x3, x4, x5, x6, x7, a2, a3, a4, a5, a6, a7))
-            s1 = abs(_dot6(x2, x3, x4, x5, x6, x7, b2, b3, b4, b5, b6, b7))
-            s2 = abs(_dot6(x2, x3, x4, x5, x6, x7, c2, c3, c4, c5, c6, c7))
-            s3 = abs(_dot6(x2, x3, x4, x5, x6, x7, d2, d3, d4, d5, d6, d7))
-            peak[i] = max(peak[i], max(max(s0, s1), max(s2, s3)))
-        j += 4
-    while j < m:
+        ny[i] = _dot8(y[i], th[i], al[i], om[i], k[i], g[i], kc[i], kg[i], P[0, 0], P[1, 0],
+                      P[2, 0], P[3, 0], P[4, 0], P[5, 0], P[6, 0], P[7, 0])
+    for i in range(n):
+        nth[i] = _dot7(th[i], al[i], om[i], k[i], g[i], kc[i], kg[i], P[1, 1], P[2, 1],
+                       P[3, 1], P[4, 1], P[5, 1], P[6, 1], P[7, 1])
+    for j in range(2, 4):
+        out = nal if j == 2 else nom
         p2, p3, p4, p5, p6, p7 = P[2, j], P[3, j], P[4, j], P[5, j], P[6, j], P[7, j]
         for i in range(n):
-            peak[i] = max(peak[i], abs(_dot6(al[i], om[i], k[i], g[i], kc[i], kg[i],
-                                             p2, p3, p4, p5, p6, p7)))
-        j += 1
+            out[i] = _dot6(al[i], om[i], k[i], g[i], kc[i], kg[i], p2, p3, p4, p5, p6, p7)
+    for i in range(n):
+        nk[i] = k[i] * P[4, 4] + kc[i] * P[6, 4]
+    for i in range(n):
+        ng[i] = g[i] * P[5, 5] + kg[i] * P[7, 5]
+    a_eq, da, dw, dk = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    for i in range(n):
+        a_eq[i], da[i], dw[i], dk[i] = _deviations(al[i], om[i], k[i], g[i], kc[i], P)
+        peak[i] = abs(al[i])
+    # The α samples, _SAMPLE_BLOCK columns of P at a time (their coefficients in a small array,
+    # every vehicle's running peak in a register): the form the compiler vectorises best over the
+    # vehicles. max, not np.fmax, here: NaN never reaches it unnoticed (a NaN input makes the new
+    # state NaN, which the task rejects).
+    q = np.empty((_SAMPLE_BLOCK, 4))
+    m = P.shape[1]
+    j = _FIRST_SAMPLE
+    while j < m:
+        b = min(_SAMPLE_BLOCK, m - j)
+        for t in range(b):
+            q[t, 0], q[t, 1], q[t, 2], q[t, 3] = P[2, j + t], P[3, j + t], P[4, j + t], P[7, j + t]
+        if b == _SAMPLE_BLOCK:  # a constant count: the sample loop unrolled
+            _block_peaks(a_eq, da, dw, dk, kg, q, _SAMPLE_BLOCK, peak)
+        else:
+            _block_peaks(a_eq, da, dw, dk, kg, q, b, peak)
+        j += b
+
+
+@numba.njit(cache=True, inline="always")
+def _block_peaks(a_eq: np.ndarray, da: np.ndarray, dw: np.ndarray, dk: np.ndarray,
+                 kg: np.ndarray, q: np.ndarray, b: int, peak: np.ndarray) -> None:
+    """peak = max(peak, |α|) over the b samples whose coefficients are q[:b] (rows: α, ω, k,
+    k_G of their columns of P), for every vehicle."""
+    for i in range(peak.shape[0]):
+        x0, x2, x3, x4, x7 = a_eq[i], da[i], dw[i], dk[i], kg[i]
+        p = peak[i]
+        for t in range(b):
+            p = max(p, abs(_alpha_sample(x0, x2, x3, x4, x7, q[t, 0], q[t, 1], q[t, 2], q[t, 3])))
+        peak[i] = p
 
 
 @numba.njit(cache=True)
@@ -422,7 +502,7 @@ def _step_kernel(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: n
     the same bits). The switched path starts at the first sub-step whose end leaves ±α_S: the
     sub-steps before it are linear, taken at once by E_s_pow."""
     n = state.shape[1]
-    n_sub = PT.shape[1] - 6
+    n_sub = PT.shape[1] - _FIRST_SAMPLE
     al = state[ALPHA]
     if mode != 2:
         _linear_map(state[0], state[1], al, state[3], state[4], state[5], command, rate, PT,
@@ -465,13 +545,14 @@ def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray,
                  E_s_pow: np.ndarray, E_b: np.ndarray, limit: float) -> float:
     """``_step_kernel`` (mode 1) for one vehicle whose state is w[0:7], updated in place; the
     same expressions in the same order, so the same bits. Returns the peak |α|."""
-    n_sub = PT.shape[1] - 6
+    n_sub = PT.shape[1] - _FIRST_SAMPLE
     P = PT
     y, th, al, om, k, g, kc, kg = w[0], w[1], w[2], w[3], w[4], w[5], command, rate
+    a_eq, da, dw, dk = _deviations(al, om, k, g, kc, P)
     peak = abs(al)  # the largest of the same numbers as _linear_map's (max: any order)
-    for j in range(6, 6 + n_sub):
-        peak = max(peak, abs(_dot6(al, om, k, g, kc, kg, P[2, j], P[3, j], P[4, j], P[5, j],
-                                   P[6, j], P[7, j])))
+    for j in range(_FIRST_SAMPLE, _FIRST_SAMPLE + n_sub):
+        peak = max(peak, abs(_alpha_sample(a_eq, da, dw, dk, kg, P[2, j], P[3, j], P[4, j],
+                                           P[7, j])))
     if peak > limit:
         first, p = _first_exit(al, om, k, g, kc, kg, P, limit)
         z = np.array([y, th, al, om, k, g, kc, kg])
@@ -479,9 +560,11 @@ def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray,
         for r in range(6):
             w[r] = z[r]
         return peak
+    z = np.array([y, th, al, om, k, g, kc, kg])
+    zs = np.empty(6)
+    _state_row(z, P, zs)  # P's first six columns: the period map
     for j in range(6):
-        w[j] = _dot8(y, th, al, om, k, g, kc, kg, P[0, j], P[1, j], P[2, j], P[3, j], P[4, j],
-                     P[5, j], P[6, j], P[7, j])
+        w[j] = zs[j]
     return peak
 
 

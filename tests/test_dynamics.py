@@ -42,6 +42,39 @@ def test_trim_eqs_14_15(params: VehicleParams) -> None:
     assert a_half == pytest.approx(alpha_0 / 2)
 
 
+def test_the_alpha_samples_steady_state(params: VehicleParams) -> None:
+    """The period map's α*, ω* columns (the steady state the α samples are taken about): at the
+    trim's weight and rudder they are the trim of eqs. (14)-(15) with ω* = 0; for any weight
+    and command a linear step from (α*, ω*, k = k_c) with the ramp held stays there, and every
+    1 ms sample of α is α*."""
+    alpha_0, k_0 = dynamics.trim(params)
+    P = dynamics._step_matrices(params, 0.02)[0]
+    z = np.zeros(8)
+    z[5], z[6] = params.initial_weight, k_0
+    a_eq, w_eq = z @ P[:, dynamics._EQUILIBRIUM[0]], z @ P[:, dynamics._EQUILIBRIUM[1]]
+    assert a_eq == pytest.approx(alpha_0, rel=1e-12)
+    assert w_eq == pytest.approx(0.0, abs=1e-15)
+    plant = Plant(params.replace(weight_ramp=((math.inf, 0.0),)), 0.02)
+    for weight, command in ((0.6 * params.initial_weight, 0.01), (params.initial_weight, -0.02)):
+        z[5], z[6] = weight, command
+        a_eq, w_eq = z @ P[:, 6], z @ P[:, 7]
+        state = plant.initial_state(-3.0, 0.0, a_eq, w_eq, command)
+        state[WEIGHT] = weight
+        new, peak = plant.step(state, np.array([command]), np.array([0.0]), method="exact")
+        np.testing.assert_allclose(new[[ALPHA, dynamics.OMEGA, RUDDER], 0], [a_eq, w_eq, command],
+                                   rtol=1e-12, atol=1e-15)
+        assert peak[0] == pytest.approx(abs(a_eq), rel=1e-12)
+        assert w_eq != 0.0  # off the trim, the steady state is a steady turn
+
+
+def test_a_vehicle_without_a_steady_state_is_refused() -> None:
+    """No restoring moment and no pitch damping: the α, ω block of eqs. (3)-(4) is singular, so
+    the α samples have no steady state to be taken about; the plant says so, naming params."""
+    p = VehicleParams(moment_alpha_stable=0.0, moment_omega=0.0)
+    with pytest.raises(ValueError, match="params: the linear regime .* moment_alpha_stable=0.0"):
+        Plant(p, 0.02)
+
+
 def test_d_min_eq_16(params: VehicleParams) -> None:
     c = dynamics.coefficients(params)
     assert dynamics.d_min(params, 0.03) == pytest.approx(-c.M_alpha_b / c.M_d * 0.03)
@@ -183,14 +216,15 @@ def test_control_period_is_validated(params: VehicleParams) -> None:
             Plant(params, bad)
 
 
-@pytest.mark.parametrize("control_period", [0.02, 0.24])
+@pytest.mark.parametrize("control_period", [0.02, 0.013, 0.24])
 def test_a_vehicle_alone_equals_it_in_a_batch_and_held_vehicles_stay(
         params: VehicleParams, control_period: float) -> None:
     """The compiled step treats columns independently: vehicle 0 stepped alone (the single
     env's batch of one) equals it inside a batch of 5 with other commands, over linear and
     switched steps and a ramp segment that ends inside a step; ``hold`` leaves vehicles exactly
-    as they are (from the RK4 step, numpy, on: to 1e-13). The linear steps equal the numpy product z @ P of the
-    same matrices."""
+    as they are (from the RK4 step, numpy, on: to 1e-13). The linear steps equal the numpy
+    product z @ P of the same matrices, the α samples included (taken about the steady state by
+    the kernels; 13 ms has a last block of 3 samples, ``_SAMPLE_BLOCK``)."""
     p = params.replace(weight_ramp=((0.51, 113.6), (math.inf, 4.2)))
     plant = Plant(p, control_period)
     alpha_0, k_0 = dynamics.trim(p)
@@ -224,7 +258,7 @@ def test_a_vehicle_alone_equals_it_in_a_batch_and_held_vehicles_stay(
         else:
             paths.add("exact")
             np.testing.assert_allclose(one[:6, 0], reference[:6], rtol=1e-13, atol=1e-15)
-            assert peak[0] == pytest.approx(max(np.abs(reference[6:]).max(),
+            assert peak[0] == pytest.approx(max(np.abs(reference[dynamics._FIRST_SAMPLE:]).max(),
                                                 abs(before[dynamics.ALPHA, 0])), rel=1e-13)
     assert {"exact", "rk4"} <= paths
 

@@ -275,11 +275,11 @@ def test_booster_scenario_is_the_papers_ramp():
 # --- long runs ------------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_shipped_ppo_beats_pid_from_scratch(tmp_path):
-    """Train PPO as the shipped agent was trained (``python -m train ppo --seed 1``, 2M steps,
-    about 11 min on 2 cores, see train/agents/README.md); the result must end no episode by the
+    """Train PPO as the shipped agent was trained (``python -m train ppo --seed 0``, 3M steps,
+    about 9 min on 2 cores, see train/agents/README.md); the result must end no episode by the
     α-limit and beat the tuned PID's RMS depth error on seeds 0..99, nominal and randomised
-    (measured: 0.0300 against 0.0303 m, 0.0570 against 0.0761 m, no α-limit ending)."""
-    run = train.train("ppo", seed=1, out=tmp_path / "ppo", progress_bar=False)
+    (measured: 0.0296 against 0.0303 m, 0.0564 against 0.0761 m, no α-limit ending)."""
+    run = train.train("ppo", seed=0, out=tmp_path / "ppo", progress_bar=False)
     for kwargs in ({}, {"domain_randomization": True}):
         ppo = train.evaluate(f"ppo={run}", episodes=100, seed=0, env_kwargs=kwargs)
         pid = train.evaluate("pid", episodes=100, seed=0, env_kwargs=kwargs)

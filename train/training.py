@@ -49,7 +49,7 @@ EVAL_SEED_BASE = 900_000
 EVAL_EPISODES = 20
 """Episodes per EvalCallback evaluation."""
 EVAL_EVERY = 500_000
-"""Timesteps between EvalCallback evaluations (summed over envs): 4 over the 2M-step PPO run;
+"""Timesteps between EvalCallback evaluations (summed over envs): 6 over the 3M-step PPO run;
 each is EVAL_EPISODES deterministic episodes (about 2 s), and evaluations do not influence
 learning."""
 CHECKPOINT_EVERY = 100_000

@@ -3,17 +3,20 @@
 # --conf-file train/hyperparams/ppo.yml` (rl-zoo3 passes env_kwargs to gym.make as given: see
 # train/agents/README.md for the reward_weights dict).
 SupercavDepth-v0:
-  n_envs: 8
-  # 2M steps: at 1M the agents (seeds 0-3) either lost to the PID on the nominal vehicle or
-  # ended some randomised episodes at the α-limit; at 2M seed 1 does neither (agents/README.md).
-  n_timesteps: !!float 2e6
+  # 32 envs of 64 steps (2048 per update, as 8 of 256 were) and minibatches of 512: 15.8 s per 100k
+  # steps against 28.4 s for 8 × 256 with minibatches of 256 (fewer policy calls per env step, half
+  # the gradient steps), so 3M steps in 9 min (553 s here). At 2M steps, 8 envs, minibatches of
+  # 256, the agents of seeds 0-2 beat the PID on the nominal vehicle once (seed 1), in 10 min 40 s;
+  # with this recipe seed 0 beats it on both scenarios, seed 1 does not (agents/README.md).
+  n_envs: 32
+  n_timesteps: !!float 3e6
   policy: 'MlpPolicy'
   # VecNormalize: reward only. The observation is already scaled to order one by the env; running
   # observation statistics (dominated by the early, wild episodes) made the policy coarse
   # (RMS 0.057 m with, 0.034 m without, same settings otherwise). gamma follows `gamma`.
   normalize: "dict(norm_obs=False, norm_reward=True)"
-  n_steps: 256            # per env: 2048 steps (about 10 episodes of 200 steps) per update
-  batch_size: 256
+  n_steps: 64             # per env: 2048 steps (about 10 episodes of 200 steps) per update
+  batch_size: 512
   n_epochs: 10
   gamma: 0.99             # horizon about 100 steps (2 s), the transient lasts about 0.5 s
   gae_lambda: 0.95

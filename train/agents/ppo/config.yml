@@ -1,20 +1,20 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 1
-n_envs: 8
+seed: 0
+n_envs: 32
 vec: dummy
-total_timesteps: 2000896
+total_timesteps: 3000320
 env_kwargs:
   reward_weights:
     alpha_margin: 0.8
   domain_randomization: true
 hyperparams:
-  n_envs: 8
-  n_timesteps: 2000000.0
+  n_envs: 32
+  n_timesteps: 3000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
-  n_steps: 256
-  batch_size: 256
+  n_steps: 64
+  batch_size: 512
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
@@ -28,10 +28,10 @@ hyperparams:
       alpha_margin: 0.8
     domain_randomization: true
 seeds:
-  model: 1
-  train_envs_first_reset: 1001000..1001007
-  eval_callback_env: 900001
+  model: 0
+  train_envs_first_reset: 1000000..1000031
+  eval_callback_env: 900000
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 1 --out /work/exp/final4_s1
-wall_clock_s: 640.2
+command: python -m train ppo --seed 0 --out /work/exp2/D_s0
+wall_clock_s: 553.3
