@@ -220,7 +220,8 @@ _STATE_INPUTS = ((0, 1, 2, 3, 4, 5, 6, 7), (1, 2, 3, 4, 5, 6, 7), (2, 3, 4, 5, 6
                  (2, 3, 4, 5, 6, 7), (4, 6), (5, 7))
 """The inputs z_k each state output depends on over a sub-step, by the model: nothing depends
 on y and only y on θ (eqs. 5-7); the servo lag gives k from k and k_c alone, the ramp G from G
-and k_G alone. So every α sample depends on α, ω, k, G, k_c, k_G only (``_dot6``)."""
+and k_G alone. So every α sample depends on α, ω, k, G, k_c, k_G only (the kernels take it
+about the steady state of G and k_c: ``_alpha_sample``)."""
 
 
 def _substep_structure() -> np.ndarray:
@@ -289,9 +290,10 @@ def _step_matrices(params: VehicleParams, control_period: float
     leaves round-off of about 1e-16 there), and the kernels skip those terms.
 
     The kernels take an α sample from the deviations of α, ω and k from the steady state
-    (``_alpha_sample``): α_j = α* + q_α (α − α*) + q_ω (ω − ω*) + q_k (k − k_c) + q_G k_G, where
-    q are the sample's column of P. That is the same linear map (the steady state, with the ramp
-    held, stays put: α_j = α* there), in four products instead of six.
+    (``_alpha_sample``): α_j = α* + q_α (α − α*) + q_ω (ω − ω*) + q_k (k − k_c) + q_kG k_G, where
+    q are the sample's column of P (rows α, ω, k, k_G). That is the same linear map in exact
+    arithmetic (the steady state, with the ramp held, stays put: α_j = α* there), in four
+    products instead of six.
     """
     n_sub = max(1, math.ceil(control_period / MAX_SUBSTEP - 1e-9))
     h = control_period / n_sub
@@ -437,7 +439,8 @@ def _linear_map(y: np.ndarray, th: np.ndarray, al: np.ndarray, om: np.ndarray, k
     of P, over the inputs it depends on, as ``_state_row``) and the largest |α| of the step's
     start and 1 ms samples into ``peak`` (each sample from the six inputs it depends on,
     ``_STATE_INPUTS``). One loop per output, over the vehicles: the compiler vectorises each
-    (kept a function of its own, on plain rows, so that it does)."""
+    (kept a function of its own, on plain rows, so that it does). Each α sample is α* plus four
+    deviation terms (``_alpha_sample``)."""
     n = y.shape[0]
     for i in range(n):
         ny[i] = _dot8(y[i], th[i], al[i], om[i], k[i], g[i], kc[i], kg[i], P[0, 0], P[1, 0],
@@ -585,9 +588,12 @@ class Plant:
         self.params = params
         self.control_period = float(control_period)
         self.coefficients = coefficients(params)
-        self._PT, self._E_s_pow, self._E_b = _step_matrices(params, self.control_period)
-        self.ramp = weight_ramp(params)
         self._exact_ok = params.servo == "lag" and params.speed_model == "constant"
+        # The exact and switched paths' matrices; a rate-limited servo or a varying speed takes
+        # RK4 only and needs none (nor a steady state of the linear regime, ``_steady_state``).
+        self._PT, self._E_s_pow, self._E_b = (
+            _step_matrices(params, self.control_period) if self._exact_ok else (None, None, None))
+        self.ramp = weight_ramp(params)
         self.thrust = WeightRamp(params.thrust)  # piecewise-constant T(t): its ``rate`` is T
         self._n_rk4 = max(1, math.ceil(self.control_period / MAX_SUBSTEP - 1e-9))
         A4, B4 = state_matrices(params, servo=False)

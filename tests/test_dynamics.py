@@ -69,10 +69,44 @@ def test_the_alpha_samples_steady_state(params: VehicleParams) -> None:
 
 def test_a_vehicle_without_a_steady_state_is_refused() -> None:
     """No restoring moment and no pitch damping: the α, ω block of eqs. (3)-(4) is singular, so
-    the α samples have no steady state to be taken about; the plant says so, naming params."""
+    the α samples of the exact path have no steady state to be taken about; the plant says so,
+    naming params. With a rate-limited servo (RK4 only) nothing needs it, and it runs."""
     p = VehicleParams(moment_alpha_stable=0.0, moment_omega=0.0)
     with pytest.raises(ValueError, match="params: the linear regime .* moment_alpha_stable=0.0"):
         Plant(p, 0.02)
+    plant = Plant(p.replace(servo="rate_limit"), 0.02)
+    state = plant.initial_state(-2.0, 0.0, 0.0, 0.0, 0.0)
+    new, peak = plant.step(state, np.array([0.01]), np.array([0.0]))
+    assert np.isfinite(new).all() and np.isfinite(peak).all()
+
+
+def test_the_single_vehicle_kernel_equals_the_batch_kernel_bit_for_bit(
+        params: VehicleParams) -> None:
+    """``_physics_one`` (the single env's physics) and ``_step_kernel`` (the vector env's) on the
+    same vehicles, linear and switched steps, at 20 ms and at 3 ms (fewer sub-steps than one
+    block of α samples): the same bits."""
+    rng = np.random.default_rng(5)
+    alpha_0, k_0 = dynamics.trim(params)
+    for control_period in (0.02, 0.003):
+        plant = Plant(params, control_period)
+        n = 400
+        state = plant.initial_state(rng.uniform(-4, -1, n), alpha_0 + rng.normal(0, 0.01, n),
+                                    alpha_0 + rng.normal(0, 0.012, n), rng.normal(0, 0.3, n),
+                                    k_0 + rng.normal(0, 0.03, n))
+        command = k_0 + rng.uniform(-1, 1, n) * params.rudder_authority
+        rate = np.full(n, 4.2)
+        new, peak = np.empty_like(state), np.empty(n)
+        dynamics._step_kernel(state, command, rate, plant._PT, plant._E_s_pow, plant._E_b,
+                              params.alpha_limit, 1, dynamics._NO_HOLD, new, peak)
+        switched = 0
+        for i in range(n):
+            w = state[:, i].copy()
+            p1 = dynamics._physics_one(w, command[i], rate[i], plant._PT, plant._E_s_pow,
+                                       plant._E_b, params.alpha_limit)
+            np.testing.assert_array_equal(w[:6], new[:6, i])
+            assert p1 == peak[i]
+            switched += p1 > params.alpha_limit
+        assert 20 < switched < n - 20, switched  # both paths taken
 
 
 def test_d_min_eq_16(params: VehicleParams) -> None:
@@ -216,7 +250,7 @@ def test_control_period_is_validated(params: VehicleParams) -> None:
             Plant(params, bad)
 
 
-@pytest.mark.parametrize("control_period", [0.02, 0.013, 0.24])
+@pytest.mark.parametrize("control_period", [0.02, 0.013, 0.004, 0.24])
 def test_a_vehicle_alone_equals_it_in_a_batch_and_held_vehicles_stay(
         params: VehicleParams, control_period: float) -> None:
     """The compiled step treats columns independently: vehicle 0 stepped alone (the single
@@ -224,7 +258,8 @@ def test_a_vehicle_alone_equals_it_in_a_batch_and_held_vehicles_stay(
     switched steps and a ramp segment that ends inside a step; ``hold`` leaves vehicles exactly
     as they are (from the RK4 step, numpy, on: to 1e-13). The linear steps equal the numpy
     product z @ P of the same matrices, the α samples included (taken about the steady state by
-    the kernels; 13 ms has a last block of 3 samples, ``_SAMPLE_BLOCK``)."""
+    the kernels; 13 ms ends on a block of 3 samples and 4 ms has only a block of 4,
+    ``_SAMPLE_BLOCK``)."""
     p = params.replace(weight_ramp=((0.51, 113.6), (math.inf, 4.2)))
     plant = Plant(p, control_period)
     alpha_0, k_0 = dynamics.trim(p)

@@ -32,5 +32,5 @@ SupercavDepth-v0:
     # Train on randomised vehicles, noise and delay (the env's documented ranges): the agent
     # trained on the nominal vehicle alone ended 46 % of the "randomised" episodes by the
     # α-limit; this one 3 %, and it is also the better one on the nominal task (0.0268 m
-    # against 0.0297 m, seed 1).
+    # against 0.0297 m, seed 1; both with the earlier recipe, 8 envs × 256, 1M steps).
     domain_randomization: true
