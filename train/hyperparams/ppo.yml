@@ -5,9 +5,10 @@
 SupercavDepth-v0:
   # 32 envs of 64 steps (2048 per update, as 8 of 256 were) and minibatches of 512: 15.8 s per 100k
   # steps against 28.4 s for 8 × 256 with minibatches of 256 (fewer policy calls per env step, half
-  # the gradient steps), so 3M steps in 9 min (553 s here). At 2M steps, 8 envs, minibatches of
-  # 256, the agents of seeds 0-2 beat the PID on the nominal vehicle once (seed 1), in 10 min 40 s;
-  # with this recipe seed 0 beats it on both scenarios, seed 1 does not (agents/README.md).
+  # the gradient steps); a full 3M run takes 9 min (553 s here, 18.6 s per 100k). At 2M steps, 8
+  # envs, minibatches of 256, the agents of seeds 0-2 beat the PID on the nominal vehicle once
+  # (seed 1), in 10 min 40 s; with this recipe seed 0 beats it on both scenarios, seed 1 does not
+  # (agents/README.md).
   n_envs: 32
   n_timesteps: !!float 3e6
   policy: 'MlpPolicy'
