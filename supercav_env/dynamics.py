@@ -347,8 +347,8 @@ def _deviations(al: float, om: float, k: float, g: float, kc: float, P: np.ndarr
                 ) -> tuple[float, float, float, float]:
     """(α*, α − α*, ω − ω*, k − k_c): the steady state of the step's weight and command
     (P's columns ``_EQUILIBRIUM``) and the deviations from it that the α samples take."""
-    a_eq = g * P[5, 6] + kc * P[6, 6]
-    w_eq = g * P[5, 7] + kc * P[6, 7]
+    a_eq = g * P[5, _EQUILIBRIUM[0]] + kc * P[6, _EQUILIBRIUM[0]]
+    w_eq = g * P[5, _EQUILIBRIUM[1]] + kc * P[6, _EQUILIBRIUM[1]]
     return a_eq, al - a_eq, om - w_eq, k - kc
 
 
@@ -549,25 +549,16 @@ def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray,
     """``_step_kernel`` (mode 1) for one vehicle whose state is w[0:7], updated in place; the
     same expressions in the same order, so the same bits. Returns the peak |α|."""
     n_sub = PT.shape[1] - _FIRST_SAMPLE
-    P = PT
-    y, th, al, om, k, g, kc, kg = w[0], w[1], w[2], w[3], w[4], w[5], command, rate
-    a_eq, da, dw, dk = _deviations(al, om, k, g, kc, P)
-    peak = abs(al)  # the largest of the same numbers as _linear_map's (max: any order)
-    for j in range(_FIRST_SAMPLE, _FIRST_SAMPLE + n_sub):
-        peak = max(peak, abs(_alpha_sample(a_eq, da, dw, dk, kg, P[2, j], P[3, j], P[4, j],
-                                           P[7, j])))
-    if peak > limit:
-        first, p = _first_exit(al, om, k, g, kc, kg, P, limit)
-        z = np.array([y, th, al, om, k, g, kc, kg])
-        peak = max(p, _switched_from(z, E_s_pow, E_b, first, n_sub, limit, np.empty((2, 8))))
+    z = np.array([w[0], w[1], w[2], w[3], w[4], w[5], command, rate])
+    # the peak of the same α samples as _linear_map's (max and fmax agree off NaN, which the
+    # task rejects), and where the switched path starts if it must
+    first, peak = _first_exit(z[2], z[3], z[4], z[5], command, rate, PT, limit)
+    if first < n_sub:
+        peak = max(peak, _switched_from(z, E_s_pow, E_b, first, n_sub, limit, np.empty((2, 8))))
         for r in range(6):
             w[r] = z[r]
-        return peak
-    z = np.array([y, th, al, om, k, g, kc, kg])
-    zs = np.empty(6)
-    _state_row(z, P, zs)  # P's first six columns: the period map
-    for j in range(6):
-        w[j] = zs[j]
+    else:
+        _state_row(z, PT, w)  # PT's first six columns: the period map, into w[:6]
     return peak
 
 

@@ -360,6 +360,10 @@ def step_one_kernel(w: np.ndarray, PT: np.ndarray, E_s_pow: np.ndarray, E_b: np.
                     ) -> tuple[float, int, bool, float, float, float, float, float, float, bool]:
     """One vehicle's whole step in the linear-capable configuration (the single env's path):
     the same physics (``dynamics._step_kernel``, mode 1) and task (``_task_kernel``) bit for bit.
+    The task part repeats ``_task_kernel``'s expressions for one vehicle (``_end_of_step``,
+    ``_observe_row``) rather than running it on a batch of one, which made the single env 13 %
+    slower (72 500 against 83 000 steps/s); ``tests/test_vector.py::
+    test_the_default_configuration_gives_the_single_envs_bits`` holds the two to the same bits.
 
     ``w`` (WORK_SIZE,) holds [y, θ, α, ω, k, G, v, integral, prev_action, steps, target] and is
     updated in place; ``obs`` (1, 7) float32 receives the observation. Returns (reward, cause,

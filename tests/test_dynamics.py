@@ -57,7 +57,7 @@ def test_the_alpha_samples_steady_state(params: VehicleParams) -> None:
     plant = Plant(params.replace(weight_ramp=((math.inf, 0.0),)), 0.02)
     for weight, command in ((0.6 * params.initial_weight, 0.01), (params.initial_weight, -0.02)):
         z[5], z[6] = weight, command
-        a_eq, w_eq = z @ P[:, 6], z @ P[:, 7]
+        a_eq, w_eq = z @ P[:, dynamics._EQUILIBRIUM[0]], z @ P[:, dynamics._EQUILIBRIUM[1]]
         state = plant.initial_state(-3.0, 0.0, a_eq, w_eq, command)
         state[WEIGHT] = weight
         new, peak = plant.step(state, np.array([command]), np.array([0.0]), method="exact")

@@ -65,6 +65,26 @@ def test_same_trajectories_as_single_envs_across_autoresets(amplitude: float) ->
     assert ended >= 16
 
 
+def test_the_default_configuration_gives_the_single_envs_bits() -> None:
+    """One physics and one task kernel for a vehicle alone (``task.step_one_kernel``) and in a
+    batch (the one-call step): the native env equals SyncVectorEnv of single envs bit for bit,
+    observations, rewards, ends and float infos, over autoresets and α-limit endings."""
+    native, sync = _pair(8)
+    np.testing.assert_array_equal(native.reset(seed=5)[0], sync.reset(seed=5)[0])
+    rng = np.random.default_rng(5)
+    ended = alpha_limit = 0
+    for _ in range(450):
+        a = rng.uniform(-1.0, 1.0, (8, 1)).astype(np.float32)
+        r1, r2 = native.step(a), sync.step(a)
+        for x, y in zip(r1[:4], r2[:4]):
+            np.testing.assert_array_equal(x, y)
+        for key in FLOAT_KEYS:
+            np.testing.assert_array_equal(r1[4][key], r2[4][key])
+        ended += int(r1[2].sum() + r1[3].sum())
+        alpha_limit += list(r1[4]["termination"]).count("alpha_limit")
+    assert ended >= 16 and alpha_limit >= 8
+
+
 def test_same_trajectories_with_the_padding_vehicles() -> None:
     """num_envs a multiple of 512 runs with idle padding vehicles (cache-set stride): the
     user still sees exactly num_envs vehicles, equal to single envs, across autoresets."""

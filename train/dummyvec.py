@@ -14,7 +14,8 @@ class FreshInfoDummyVecEnv(DummyVecEnv):
     """A DummyVecEnv whose ``step_wait`` returns a new list of the envs' own info dicts
     instead of ``copy.deepcopy`` of them, and copies the observation buffer with
     ``ndarray.copy`` instead of ``copy.deepcopy``: the same values, about 20 µs less per env
-    step for SupercavDepth-v0 (a quarter of the VecEnv's step, 5 % of the PPO recipe).
+    step for SupercavDepth-v0 (a quarter of the VecEnv's step; 5 % of the PPO recipe of 8 envs
+    where it was measured).
 
     SB3 deep-copies so that an env that reuses or later mutates its info dict (or an object
     in it) cannot change infos already handed out. `SupercavDepthEnv` builds a fresh info
