@@ -32,6 +32,7 @@ import supercav_env  # noqa: F401  (registers the id)
 from supercav_env.params import DEG, VehicleParams
 
 from .controllers import SignSwitchingPID
+from .rollout import ended_by
 
 
 def run(params: VehicleParams, delta_k: float) -> dict[str, np.ndarray]:
@@ -52,7 +53,7 @@ def run(params: VehicleParams, delta_k: float) -> dict[str, np.ndarray]:
            ("time", "speed", "depth", "alpha", "alpha_peak", "theta", "rudder")}
     dt = np.diff(out["time"], prepend=0.0)
     out["range"] = np.cumsum(out["speed"] * dt)  # x ≈ ∫ v dt (small flight-path angles)
-    out["termination"] = info["termination"]
+    out["termination"] = ended_by(info["termination"])
     return out
 
 

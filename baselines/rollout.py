@@ -30,6 +30,13 @@ from typing import Any, Callable, Sequence
 import gymnasium as gym
 import numpy as np
 
+from supercav_env import termination_name
+
+
+def ended_by(code: int) -> str | None:
+    """The name of a step's termination code (``info["termination"]``), None for 0 (running or
+    truncated): what the records here keep per episode."""
+    return termination_name(int(code)) if code else None
 
 
 @dataclass(frozen=True)
@@ -179,9 +186,9 @@ def run_episodes(
                 continue
             rec.action[k, i] = action
             rec.alpha_peak[k, i] = info["alpha_peak"]
-            if info["termination"] is not None or k + 1 >= base.task.n_steps:
+            if info["termination"] or k + 1 >= base.task.n_steps:
                 rec.length[i] = k + 1
-                rec.termination[i] = info["termination"]
+                rec.termination[i] = ended_by(info["termination"])
     finally:
         for env in envs:
             env.close()
@@ -228,7 +235,7 @@ def simulate(
         ended = active & (terminated | truncated)
         for i in np.flatnonzero(ended):
             rec.length[i] = k + 1
-            rec.termination[i] = info["termination"][i]
+            rec.termination[i] = ended_by(info["termination"][i])
         active &= ~ended
         if not active.any():
             break

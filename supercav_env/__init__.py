@@ -21,6 +21,7 @@ _kernel_cache.drop_stale()  # before any kernel module is imported (see _kernel_
 
 from .env import SupercavDepthEnv  # noqa: E402
 from .params import VehicleParams  # noqa: E402
+from .task import TERMINATION_CAUSES, termination_name  # noqa: E402
 from .vector import SupercavDepthVectorEnv  # noqa: E402
 
 try:
@@ -31,8 +32,8 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 ENV_ID = "SupercavDepth-v0"
 
 __all__ = [
-    "ENV_ID", "SupercavDepthEnv", "SupercavDepthVectorEnv", "VehicleParams", "register_envs",
-    "__version__",
+    "ENV_ID", "TERMINATION_CAUSES", "SupercavDepthEnv", "SupercavDepthVectorEnv", "VehicleParams",
+    "register_envs", "termination_name", "__version__",
 ]
 
 

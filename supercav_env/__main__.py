@@ -31,7 +31,8 @@ def main(argv: list[str] | None = None) -> None:
         _, _, terminated, truncated, info = env.step([0.0])
         step += 1
         done = terminated or truncated
-    print(f"ended by {info['termination'] or 'truncation'} at t = {info['time']:.2f} s")
+    cause = supercav_env.termination_name(info["termination"]) if info["termination"] else None
+    print(f"ended by {cause or 'truncation'} at t = {info['time']:.2f} s")
 
 
 if __name__ == "__main__":

@@ -14,11 +14,12 @@ from gymnasium import spaces
 from . import dynamics
 from .dynamics import N_STATE, Plant
 from .params import (
-    CONTROL_PERIOD, EPISODE_TIME, OBSERVATION_BOUND, PAPER_CONTROL_PERIOD, TARGET_DEPTH,
+    CONTROL_PERIOD, EPISODE_TIME, MAX_EPISODE_STEPS, OBSERVATION_BOUND, PAPER_CONTROL_PERIOD,
+    TARGET_DEPTH,
     RandomizationRanges, RewardWeights, StartDistribution, VehicleParams, rocket_weight_rate,
 )
 from .task import (
-    COMPUTED_INFOS, OBSERVATION_NAMES, TERMINATION_CAUSES, WORK_SIZE, Task, step_one_kernel, steps_for,
+    COMPUTED_INFOS, OBSERVATION_NAMES, WORK_SIZE, Task, step_one_kernel, steps_for,
 )
 
 _INTEGRAL, _PREV_ACTION, _STEPS, _TARGET = range(N_STATE, WORK_SIZE)  # work-vector slots
@@ -150,7 +151,9 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     uniform draws: depth ±0.3 m, α ±0.1° with a level flight path (θ moves with α), ω
     ±0.02 rad/s. `reset(options={"state": {...}})` sets any of `depth` (m), `theta`, `alpha`
     (rad), `omega` (rad/s), `rudder` (rad) exactly; omitted keys take their trim values, so
-    `options={"state": {}}` starts exactly in trim.
+    `options={"state": {}}` starts exactly in trim. A start with |α| > α_S is refused
+    (ValueError) while `terminate_on_alpha_limit` is True: the episode would be over before its
+    first step; with it False such a start is allowed.
 
     ## Episode End
 
@@ -160,7 +163,11 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     3. Termination "depth_limit": the depth leaves target ± 5 m.
     4. Truncation: at the first control instant at or after `episode_time` (default 4 s).
 
-    `info["termination"]` names the cause (None while running).
+    `info["termination"]` is the integer code of the cause: 0 while running and at truncation,
+    else its index in `supercav_env.TERMINATION_CAUSES` ("none", "alpha_limit", "broach",
+    "depth_limit"); `supercav_env.termination_name(code)` decodes it. Every info is a number
+    (or a dict of numbers), so vector envs batch them into fixed-dtype arrays that tensor-based
+    RL libraries read as they are.
 
     ## Arguments
 
@@ -179,7 +186,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     | `params`                   | VehicleParams | `VehicleParams()`| the vehicle (model.md §4)       |
     | `scenario`                 | str           | `"cruise"`       | "cruise" or "paper" (Section 4) |
     | `control_period`           | float, s      | 0.02 (paper 0.24)| zero-order-hold period          |
-    | `episode_time`             | float, s      | 4.0              | truncation time                 |
+    | `episode_time`             | float, s      | 4.0              | truncation time (at most 10⁶ control periods) |
     | `target_depth`             | float, m, or schedule | 2.0      | depth to hold, or ((t s, h m), ...) |
     | `terminate_on_alpha_limit` | bool          | True             | end at |α| > α_S                |
     | `observation_noise`        | float         | 0.0              | std of noise on scaled obs      |
@@ -248,6 +255,12 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         period = default_period if control_period is None else _positive(
             "control_period", control_period)
         episode_time = _positive("episode_time", episode_time)
+        n_steps = steps_for(episode_time, period)
+        if n_steps > MAX_EPISODE_STEPS:
+            raise ValueError(
+                f"control_period {period!r} s and episode_time {episode_time!r} s give {n_steps} "
+                f"steps per episode; at most MAX_EPISODE_STEPS = {MAX_EPISODE_STEPS} are allowed "
+                f"(control_period >= {episode_time / MAX_EPISODE_STEPS:.3g} s)")
         schedule = _target_schedule(target_depth)
         target_depth = schedule[0][1] if schedule else _positive("target_depth", target_depth)
         if not isinstance(terminate_on_alpha_limit, (bool, np.bool_)):
@@ -291,7 +304,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": 1.0 / period}
         self.plant = Plant(params, period)
-        self.task = Task(params, period, target_depth, steps_for(episode_time, period),
+        self.task = Task(params, period, target_depth, n_steps,
                          reward_weights, self.terminate_on_alpha_limit, schedule)
         self._renderer = None  # supercav_env.render.SupercavRenderer when rendering
         if render_mode is not None:
@@ -345,7 +358,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         self._delayed.append(obs)
         return self._delayed[0].copy()
 
-    def _info(self, command: float, alpha_peak: float, termination: str | None,
+    def _info(self, command: float, alpha_peak: float, termination: int,
               reward_terms: dict[str, float]) -> dict[str, Any]:
         y, theta, alpha, omega, rudder, weight, speed = self._w[:N_STATE].tolist()
         return {
@@ -390,7 +403,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         obs = self._observation()
         for _ in range(self._delayed.maxlen - 1):  # a delayed start sees its first state
             self._delayed.append(obs)
-        info = self._info(s["rudder"], abs(s["alpha"]), None, zero_terms)
+        info = self._info(s["rudder"], abs(s["alpha"]), 0, zero_terms)
         if self._renderer is not None:
             self._renderer.reset(info)
             if self.render_mode == "human":
@@ -432,12 +445,12 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             peak, command = float(peaks[0]), float(cmd[0])
             r_depth, r_alpha, r_rate, r_end = info[len(COMPUTED_INFOS):, 0].tolist()
         y, theta, alpha, omega, rudder, weight, speed = w[:N_STATE].tolist()
-        terminated = cause >= 0
+        terminated = cause > 0
         info = {
             "depth": -y, "depth_error": -y - self._target, "alpha": alpha, "alpha_peak": peak,
             "theta": theta, "omega": omega, "rudder": rudder, "rudder_command": command,
             "weight": weight, "speed": speed, "time": (steps + 1) * dt,
-            "termination": TERMINATION_CAUSES[cause] if terminated else None,
+            "termination": cause,
             "reward_terms": {"depth": r_depth, "alpha": r_alpha, "rudder_rate": r_rate,
                              "termination": r_end},
         }
@@ -518,6 +531,12 @@ def start_state(task: Task, start: StartDistribution, rng: np.random.Generator,
             out[key] = float(value)
         if out["depth"] < 0:
             raise ValueError(f"options['state']['depth'] must be >= 0 m, got {out['depth']!r}")
+        limit = task.params.alpha_limit
+        if task.terminate_on_alpha_limit and abs(out["alpha"]) > limit:
+            raise ValueError(
+                f"options['state']['alpha'] must satisfy |alpha| <= alpha_S = {limit!r} rad "
+                f"(the episode would start past the alpha-limit), got {out['alpha']!r}; "
+                "make the env with terminate_on_alpha_limit=False to start beyond it")
         return out
     u = rng.uniform(-1.0, 1.0, size=3)
     alpha = alpha_0 + u[1] * start.alpha

@@ -224,6 +224,9 @@ EPISODE_TIME = 4.0
 """s: the paper's sailing time (Section 4 item 3)."""
 TARGET_DEPTH = 2.0
 """m: the paper's firing depth, held (Section 4 item 2)."""
+MAX_EPISODE_STEPS = 1_000_000
+"""-: the most control periods an episode may have (episode_time / control_period); a longer one
+is refused, since it would almost surely be a unit slip (a period in ms given as s)."""
 DEPTH_BAND = 5.0
 """m: the episode ends ("depth_limit") when the depth leaves target ± this band."""
 OBSERVATION_BOUND = 10.0

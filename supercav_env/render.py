@@ -59,7 +59,7 @@ from typing import Any
 import numpy as np
 
 from .params import DISK_DRAG_COEFFICIENT, VehicleParams
-from .task import steps_for
+from .task import steps_for, termination_name
 
 # --- drawing constants (documented; none of them is physics) ------------------------------------
 WIDTH = 600
@@ -411,7 +411,7 @@ class SupercavRenderer:
     def record(self, info: Mapping[str, Any]) -> None:
         """Append the state of an ``info`` dict (keys time s, depth m, theta, alpha, alpha_peak,
         rudder, rudder_command rad, termination) to the history. A shallow copy is kept (the
-        values are floats and str/None), so later changes to ``info`` do not reach the frame;
+        values are numbers), so later changes to ``info`` do not reach the frame;
         about 1 µs, the only cost of rendering between ``render()`` calls."""
         self._last = dict(info)
         self._times.append(info["time"])
@@ -602,7 +602,7 @@ class SupercavRenderer:
         draw_text(view, 6, h - 11, f"CAVITY {self._l_c:.2f} M X {2 * self._r_max * 1e3:.0f} MM"
                   f"   VERTICAL X{RADIAL_EXAGGERATION:g}", WHITE)
         if s["termination"]:
-            label = str(s["termination"]).replace("_", " ")
+            label = termination_name(s["termination"]).replace("_", " ")
             tw, th = text_mask(label, 2).shape[::-1]
             fill_rect(view, w / 2 - tw / 2 - 4, 20, w / 2 + tw / 2 + 4, 20 + th + 8, WHITE)
             draw_text(view, w / 2, 24, label, ALPHA_RED, scale=2, anchor="centre")
@@ -657,7 +657,8 @@ class SupercavRenderer:
         draw_text(img, x0, self.height - 36, f"DEPTH ERR {err:+6.3f} M", INK)
         draw_text(img, x0, self.height - 22, f"T {s['time']:5.2f} S", INK)
         if s["termination"]:
-            draw_text(img, x0 + 70, self.height - 22, str(s["termination"]).replace("_", " "),
+            draw_text(img, x0 + 70, self.height - 22,
+                      termination_name(s["termination"]).replace("_", " "),
                       ALPHA_RED)
 
     # --- human window --------------------------------------------------------------------------

@@ -21,7 +21,21 @@ OBSERVATION_NAMES = (
 )
 """Order of the observation components (see ``Task.observation_table``)."""
 
-TERMINATION_CAUSES = ("alpha_limit", "broach", "depth_limit")
+TERMINATION_CAUSES = ("none", "alpha_limit", "broach", "depth_limit")
+"""Names of the termination codes: ``info["termination"]`` is an integer index into this tuple
+(0: the episode has not terminated, which includes truncation)."""
+
+
+def termination_name(code: int | np.ndarray) -> str | np.ndarray:
+    """The name of a termination code (``info["termination"]``), or an array of names for an
+    array of codes (a vector env's infos): ``termination_name(1) == "alpha_limit"``."""
+    codes = np.asarray(code)
+    if codes.dtype.kind not in "iu" or codes.size and (codes.min() < 0
+                                                       or codes.max() >= len(TERMINATION_CAUSES)):
+        raise ValueError(f"code must be integers in 0..{len(TERMINATION_CAUSES) - 1} "
+                         f"(TERMINATION_CAUSES), got {code!r}")
+    names = np.array(TERMINATION_CAUSES)[codes]
+    return str(names) if names.ndim == 0 else names
 
 INFO_ROWS = ("depth", "depth_error", "alpha", "alpha_peak", "theta", "omega", "rudder",
              "rudder_command", "weight", "speed", "time")
@@ -164,7 +178,7 @@ class Task:
         ±INTEGRAL_LIMIT) and ``steps`` (+1). ``hold`` (N,) bool: vehicles that were reset
         instead (their steps set to 0, zero reward, not ended).
 
-        Termination causes (index into TERMINATION_CAUSES, the first that holds, else −1):
+        Termination codes (index into TERMINATION_CAUSES: the first cause that holds, else 0):
         alpha_limit: |α| > α_S at any 1 ms sample of the step (if terminate_on_alpha_limit);
         broach: the depth of the centre of gravity is less than the body radius (the hull breaks
         the surface); depth_limit: the depth leaves target ± DEPTH_BAND.
@@ -230,13 +244,13 @@ def _end_of_step(c: np.ndarray, depth: float, error: float, peak: float, action:
     i_limit = c[_C_INTEGRAL_LIMIT]
     integral = min(max(integral + error * c[_C_DT], -i_limit), i_limit)
     limit = c[_C_ALPHA_LIMIT]
-    cause = -1
+    cause = 0
     if c[_C_TERMINATE_ALPHA] != 0.0 and peak > limit:
-        cause = 0
-    elif depth < c[_C_BODY_RADIUS]:
         cause = 1
-    elif abs(error) > c[_C_DEPTH_BAND]:
+    elif depth < c[_C_BODY_RADIUS]:
         cause = 2
+    elif abs(error) > c[_C_DEPTH_BAND]:
+        cause = 3
     dt_ratio, margin = c[_C_DT_RATIO], c[_C_ALPHA_MARGIN]
     e = error * c[_C_INV_DEPTH_SCALE]
     excess = min(max((peak * c[_C_INV_ALPHA_LIMIT] - margin) * c[_C_INV_MARGIN_SPAN], 0.0), 1.0)
@@ -244,7 +258,7 @@ def _end_of_step(c: np.ndarray, depth: float, error: float, peak: float, action:
     t_depth = -min(e * e, c[_C_DEPTH_CAP]) * dt_ratio
     t_alpha = -c[_C_ALPHA_WEIGHT] * (excess * excess) * dt_ratio
     t_rate = -c[_C_RATE_WEIGHT] * (da * da) * dt_ratio
-    t_end = -(c[_C_N_STEPS] - n + 1) * c[_C_WORST] if cause >= 0 else 0.0
+    t_end = -(c[_C_N_STEPS] - n + 1) * c[_C_WORST] if cause > 0 else 0.0
     return integral, cause, t_depth, t_alpha, t_rate, t_end
 
 
@@ -323,18 +337,18 @@ def _task_kernel(state: np.ndarray, peak: np.ndarray, action: np.ndarray, comman
     for i in range(n):
         integ = min(max(integral[i] + error[i] * dt, -i_limit), i_limit)
         integral[i] = integral[i] if hold[i] else integ
-    for i in range(n):  # the first cause that holds (TERMINATION_CAUSES), else −1
-        ci = 2 if abs(error[i]) > band else -1
-        ci = 1 if depth[i] < radius else ci
-        ci = 0 if (alpha_ends and peak[i] > limit) else ci
-        cause[i] = -1 if hold[i] else ci
+    for i in range(n):  # the first cause that holds (TERMINATION_CAUSES), else 0
+        ci = 3 if abs(error[i]) > band else 0
+        ci = 2 if depth[i] < radius else ci
+        ci = 1 if (alpha_ends and peak[i] > limit) else ci
+        cause[i] = 0 if hold[i] else ci
     for i in range(n):
         n_i = 0 if hold[i] else steps[i] + 1
         steps[i] = n_i
         time[i] = n_i * dt
-        terminated[i] = cause[i] >= 0
-        truncated[i] = cause[i] < 0 and n_i > 0 and n_i >= n_steps
-        t_end[i] = -(n_steps - n_i + 1) * worst if cause[i] >= 0 else 0.0
+        terminated[i] = cause[i] > 0
+        truncated[i] = cause[i] == 0 and n_i > 0 and n_i >= n_steps
+        t_end[i] = -(n_steps - n_i + 1) * worst if cause[i] > 0 else 0.0
     for i in range(n):
         e = error[i] * inv_scale
         t_depth[i] = 0.0 if hold[i] else -min(e * e, cap) * dt_ratio
@@ -379,7 +393,7 @@ def step_one_kernel(w: np.ndarray, PT: np.ndarray, E_s_pow: np.ndarray, E_b: np.
     integral, cause, t_depth, t_alpha, t_rate, t_end = _end_of_step(
         c, depth, error, pk, action, w[8], w[7], n)
     w[7], w[8], w[9] = integral, action, n
-    truncated = cause < 0 and n >= c[_C_N_STEPS]
+    truncated = cause == 0 and n >= c[_C_N_STEPS]
     finite = _finite(w[0], w[1], w[2], w[3], w[4], w[5], w[6])
     _observe_row(obs, 0, w[0], w[1], w[2], w[3], w[4], w[6], integral, target, c)
     return (t_depth + t_alpha + t_rate + t_end, cause, truncated, pk, command,

@@ -18,10 +18,9 @@ from .env import SupercavDepthEnv, start_state
 from .params import OBSERVATION_BOUND
 from .task import (
     _C_K0, _C_KAUTH, COMPUTED_INFOS, INFO_ROWS, N_INFO_ROWS, OBSERVATION_NAMES, REWARD_TERMS,
-    STATE_INFOS, TERMINATION_CAUSES, _task_kernel,
+    STATE_INFOS, _task_kernel,
 )
 
-_CAUSES = np.array([None, *TERMINATION_CAUSES], dtype=object)  # index cause + 1
 _BLOCK = 64  # starts drawn ahead per vehicle (see _start_draws)
 _PAD = 8  # idle vehicles appended when num_envs is a multiple of 512 (see __init__)
 _INFO_LAYOUT = tuple((key, f"_{key}", key in STATE_INFOS,
@@ -117,7 +116,8 @@ class SupercavDepthVectorEnv(VectorEnv):
     What a step returns is fresh and stays as returned: the observations are a (N, 7) view of
     a new (7, N) float32 array (the layout of Gymnasium's ``CartPoleVectorEnv``); the infos
     that are state rows (``alpha``, ``theta``, ``omega``, ``rudder``, ``weight``, ``speed``)
-    are read-only views of the new state array, which the env never writes again.
+    are rows of one fresh copy of the new state, writable (torch.as_tensor and other array
+    consumers take them without a warning) and never written by the env.
 
     ```python
     >>> import gymnasium as gym
@@ -171,8 +171,6 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._prev_done = np.zeros(m, dtype=bool)
         self._rngs: list[np.random.Generator] = []
         self._options: dict[str, Any] | None = None
-        self._all = np.ones(n, dtype=bool)
-        self._all.setflags(write=False)  # shared by every `_key` mask of the infos
         self._target_full = np.full(m, self.target_depth)
         self._target: np.ndarray | float = self.target_depth  # the target now, m
         self._buffer = np.empty((n, _BLOCK, 3))
@@ -254,21 +252,19 @@ class SupercavDepthVectorEnv(VectorEnv):
                        OBSERVATION_BOUND).astype(np.float32)
 
     def _infos_from(self, state: np.ndarray, info: np.ndarray, cause: np.ndarray,
-                    terminated: np.ndarray, mask: np.ndarray | None = None) -> dict[str, Any]:
+                    mask: np.ndarray | None = None) -> dict[str, Any]:
         """Batched infos of the first N vehicles, each key followed by its ``_key`` mask
-        (default all) as ``SyncVectorEnv`` lays them out: STATE_INFOS as views of ``state``
-        (read-only: a state array is never written once made), the rest as views of the fresh
+        (default all) as ``SyncVectorEnv`` lays them out: STATE_INFOS as rows of one copy of
+        ``state`` (writable, the caller's own), the rest as views of the fresh
         ``info`` (task.COMPUTED_INFOS then REWARD_TERMS)."""
         n = self.num_envs
-        mask = self._all if mask is None else mask
+        mask = np.ones(n, dtype=bool) if mask is None else mask  # one per step, for every key
         infos: dict[str, Any] = {}
+        state = state[:, :n].copy()
         for key, mask_key, of_state, row in _INFO_LAYOUT:
-            infos[key] = state[row, :n] if of_state else info[row, :n]
+            infos[key] = state[row] if of_state else info[row, :n]
             infos[mask_key] = mask
-        termination = np.empty(n, dtype=object)  # None, but where an episode ended
-        ended = np.flatnonzero(terminated[:n])
-        termination[ended] = _CAUSES[cause[ended] + 1]
-        infos["termination"] = termination
+        infos["termination"] = cause[:n].copy()  # int64 codes of TERMINATION_CAUSES
         infos["_termination"] = mask
         terms: dict[str, Any] = {}
         for key, mask_key, row in _TERM_LAYOUT:
@@ -290,7 +286,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         row["alpha_peak"][:] = np.abs(s[ALPHA, :n])
         row["rudder_command"][:] = s[RUDDER, :n]
         row["time"][:] = self._steps[:n] * self.control_period
-        return self._infos_from(s, info, np.full(n, -1), np.zeros(n, dtype=bool), mask)
+        return self._infos_from(s, info, np.zeros(n, dtype=np.int64), mask)
 
     def _partial_reset(self, mask: np.ndarray, seed: Any, options: dict[str, Any] | None
                        ) -> tuple[np.ndarray, dict[str, Any]]:
@@ -322,14 +318,12 @@ class SupercavDepthVectorEnv(VectorEnv):
                ) -> dict[str, Any]:
         """Batch per-vehicle info dicts the way ``_infos`` lays them out."""
         if mask is None:
-            mask = self._all
+            mask = np.ones(self.num_envs, dtype=bool)
         out: dict[str, Any] = {}
         for key in infos[0]:
             if key == "reward_terms":
                 terms = {k: np.array([i[key][k] for i in infos]) for k in infos[0][key]}
                 out[key] = {**terms, **{f"_{k}": mask for k in terms}}
-            elif key == "termination":
-                out[key] = np.array([i[key] for i in infos], dtype=object)
             else:
                 out[key] = np.array([i[key] for i in infos])
             out[f"_{key}"] = mask
@@ -451,7 +445,7 @@ class SupercavDepthVectorEnv(VectorEnv):
             obs = self._noisy(obs)
         self._obs = obs
         return obs, reward[:n], terminated[:n], truncated[:n], self._infos_from(self._state, info,
-                                                                               cause, terminated)
+                                                                               cause)
 
     def _step_fast(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                                   dict[str, Any]]:
@@ -478,4 +472,4 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._target = self._target_full
         self._obs = obs.T
         return self._obs, reward[:n], terminated[:n], truncated[:n], self._infos_from(
-            new, info, cause, terminated)
+            new, info, cause)

@@ -14,7 +14,10 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import supercav_env
 from supercav_env import SupercavDepthEnv, VehicleParams
 from supercav_env.params import DEG
-from supercav_env.task import OBSERVATION_NAMES
+from supercav_env.task import OBSERVATION_NAMES, TERMINATION_CAUSES
+
+BROACH, ALPHA_LIMIT, DEPTH_LIMIT = (TERMINATION_CAUSES.index(c)
+                                    for c in ("broach", "alpha_limit", "depth_limit"))
 
 INFO_KEYS = {"depth", "depth_error", "alpha", "alpha_peak", "theta", "omega", "rudder",
              "rudder_command", "weight", "speed", "time", "termination", "reward_terms"}
@@ -57,7 +60,7 @@ def test_spaces_and_info_keys() -> None:
     obs, info = env.reset(seed=1)
     assert set(info) == INFO_KEYS
     obs, reward, terminated, truncated, info = env.step(np.zeros(1, np.float32))
-    assert set(info) == INFO_KEYS and info["termination"] is None
+    assert set(info) == INFO_KEYS and info["termination"] == 0
     assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
     assert set(info["reward_terms"]) == {"depth", "alpha", "rudder_rate", "termination"}
     assert reward == pytest.approx(sum(info["reward_terms"].values()), rel=0, abs=1e-15)
@@ -112,7 +115,7 @@ def test_booster_weight_ramp_broaches() -> None:
     env = SupercavDepthEnv(params=VehicleParams(weight_ramp=((math.inf, 113.7),)))
     out = run(env, [0.0] * 1000, options={"state": {}})
     obs, reward, terminated, truncated, info = out[-1]
-    assert terminated and not truncated and info["termination"] == "broach"
+    assert terminated and not truncated and info["termination"] == BROACH
     assert info["depth"] < env.params.body_radius
     assert info["time"] < 4.0
 
@@ -163,6 +166,8 @@ def test_out_of_range_actions_are_clipped_and_scalars_accepted() -> None:
     ({"terminate_on_alpha_limit": "yes"}, TypeError, "terminate_on_alpha_limit must be a bool"),
     ({"params": {"mass": 1.0}}, TypeError, "params must be a VehicleParams"),
     ({"render_mode": "ansi"}, ValueError, "render_mode must be one of"),
+    ({"control_period": 1e-9}, ValueError,
+     r"4000000000 steps per episode; at most MAX_EPISODE_STEPS = 1000000 are allowed"),
 ])
 def test_bad_kwargs_raise_naming_the_argument(kwargs, error, message: str) -> None:
     with pytest.raises(error, match=message):
@@ -175,16 +180,52 @@ def test_bad_kwargs_raise_naming_the_argument(kwargs, error, message: str) -> No
     ({"state": {"depth": -1.0}}, ValueError, r"options\['state'\]\['depth'\] must be >= 0"),
     ({"state": {"alpha": "0"}}, TypeError, r"options\['state'\]\['alpha'\] must be a number"),
     ({"low": 0.1}, ValueError, r"unknown reset option\(s\) \['low'\]"),
+    ({"state": {"alpha": 1.0}}, ValueError,
+     r"options\['state'\]\['alpha'\] must satisfy \|alpha\| <= alpha_S = 0.0261"),
 ])
 def test_bad_reset_options_raise(options, error, message: str) -> None:
     with pytest.raises(error, match=message):
         SupercavDepthEnv().reset(seed=0, options=options)
 
 
+def test_a_start_beyond_the_alpha_limit_needs_the_limit_switched_off() -> None:
+    env = SupercavDepthEnv(terminate_on_alpha_limit=False)
+    _, info = env.reset(options={"state": {"alpha": 2.0 * env.params.alpha_limit}})
+    assert info["alpha"] == 2.0 * env.params.alpha_limit
+    _, _, terminated, _, info = env.step(np.zeros(1, np.float32))
+    assert info["termination"] == 0 or TERMINATION_CAUSES[info["termination"]] != "alpha_limit"
+
+
+def test_every_info_is_a_number_and_the_codes_decode() -> None:
+    """The infos of a whole episode ending by each cause are Python numbers (or a dict of
+    them), so a vector env batches them to fixed-dtype arrays; the code names its cause."""
+    env = SupercavDepthEnv()
+    for state, action, cause in (({"depth": 2.0}, 1.0, "alpha_limit"),
+                                 ({"depth": 0.3, "theta": 0.02}, 0.0, "broach")):
+        _, info = env.reset(options={"state": state})
+        infos = [info]
+        terminated = False
+        while not terminated:
+            _, _, terminated, _, info = env.step(np.array([action], np.float32))
+            infos.append(info)
+        for info in infos:
+            assert all(type(v) in (float, int) for k, v in info.items() if k != "reward_terms")
+            assert all(type(v) is float for v in info["reward_terms"].values())
+        assert type(infos[-1]["termination"]) is int
+        assert supercav_env.termination_name(infos[-1]["termination"]) == cause
+        assert [i["termination"] for i in infos[:-1]] == [0] * (len(infos) - 1)
+    assert supercav_env.termination_name(0) == "none"
+    np.testing.assert_array_equal(supercav_env.termination_name(np.array([0, 3])),
+                                  ["none", "depth_limit"])
+    for bad in (4, -1, 1.0, "broach"):
+        with pytest.raises(ValueError, match="code must be integers in 0..3"):
+            supercav_env.termination_name(bad)
+
+
 def test_full_rudder_ends_by_alpha_limit(params: VehicleParams) -> None:
     out = run(SupercavDepthEnv(), [1.0] * 300, options={"state": {}})
     obs, reward, terminated, truncated, info = out[-1]
-    assert terminated and info["termination"] == "alpha_limit"
+    assert terminated and info["termination"] == ALPHA_LIMIT
     assert info["alpha_peak"] > params.alpha_limit
     assert info["time"] <= 0.1  # the overshoot peaks at about 80 ms
     assert info["reward_terms"]["termination"] < -100.0
@@ -196,20 +237,20 @@ def test_large_upward_start_ends_by_broach() -> None:
     alpha_0 = SupercavDepthEnv().task.alpha_0
     theta = alpha_0 + 0.6 * DEG
     out = run(SupercavDepthEnv(), [0.0] * 300, options={"state": {"depth": 0.3, "theta": theta}})
-    assert out[-1][2] and out[-1][4]["termination"] == "broach"
+    assert out[-1][2] and out[-1][4]["termination"] == BROACH
 
 
 def test_leaving_the_depth_band_ends_by_depth_limit() -> None:
     out = run(SupercavDepthEnv(), [-1.0] * 300, options={"state": {"depth": 6.5}})
     info = out[-1][4]
-    assert out[-1][2] and info["termination"] == "depth_limit"
+    assert out[-1][2] and info["termination"] == DEPTH_LIMIT
     assert info["depth"] > 2.0 + 5.0
 
 
 def test_alpha_limit_can_be_switched_off() -> None:
     out = run(SupercavDepthEnv(terminate_on_alpha_limit=False), [1.0] * 300,
               options={"state": {}})
-    assert out[-1][4]["termination"] in ("depth_limit", "broach")  # fins lost: it diverges
+    assert out[-1][4]["termination"] in (DEPTH_LIMIT, BROACH)  # fins lost: it diverges
     assert len(out) > 6
     assert all(np.isfinite(o[0]).all() and math.isfinite(o[1]) for o in out)
 

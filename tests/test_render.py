@@ -217,8 +217,8 @@ def test_renderer_arguments_are_validated(params: VehicleParams) -> None:
     renderer = SupercavRenderer(params, 0.06, 2.0, 4.0, 0.02, width=800, height=300)
     with pytest.raises(KeyError, match="alpha_peak"):
         renderer.reset({"time": 0.0, "depth": 2.0})
-    env = SupercavDepthEnv(render_mode="rgb_array")
-    _, info = env.reset(options={"state": {"alpha": 0.03, "theta": 0.03}})
+    env = SupercavDepthEnv(render_mode="rgb_array", terminate_on_alpha_limit=False)
+    _, info = env.reset(options={"state": {"alpha": 0.03, "theta": 0.03}})  # beyond α_S
     renderer.reset(info)
     frame = renderer.render()
     assert frame.shape == (300, 800, 3)

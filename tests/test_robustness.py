@@ -51,15 +51,15 @@ def test_random_vehicles_and_actions_stay_finite_and_end_by_documented_causes(
         obs, reward, terminated, truncated, info = env.step(np.array([a], np.float32))
         assert env.observation_space.contains(obs)
         assert math.isfinite(reward)
-        assert all(math.isfinite(v) for k, v in info.items()
-                   if k not in ("termination", "reward_terms"))
+        assert all(math.isfinite(v) for k, v in info.items() if k != "reward_terms")
+        assert isinstance(info["termination"], int)
         assert all(math.isfinite(v) for v in info["reward_terms"].values())
         if terminated:
-            assert info["termination"] in TERMINATION_CAUSES
+            assert 1 <= info["termination"] < len(TERMINATION_CAUSES)
             if not alpha_limit_ends:
-                assert info["termination"] != "alpha_limit"
+                assert TERMINATION_CAUSES[info["termination"]] != "alpha_limit"
             break
-        assert info["termination"] is None
+        assert info["termination"] == 0
         if truncated:
             assert info["time"] >= env.episode_time - 1e-9
             break

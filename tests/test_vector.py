@@ -35,7 +35,8 @@ def _compare(native, sync, steps: int, amplitude: float, seed: int = 3) -> tuple
         r1, r2 = native.step(a), sync.step(a)
         np.testing.assert_array_equal(r1[2], r2[2])
         np.testing.assert_array_equal(r1[3], r2[3])
-        assert list(r1[4]["termination"]) == list(r2[4]["termination"])
+        np.testing.assert_array_equal(r1[4]["termination"], r2[4]["termination"])
+        assert r1[4]["termination"].dtype == r2[4]["termination"].dtype == np.int64
         np.testing.assert_allclose(r1[0], r2[0], rtol=0, atol=2e-6)  # float32 rounding only
         worst = max(worst, float(np.abs(r1[1] - r2[1]).max()))
         for key in FLOAT_KEYS:
@@ -81,7 +82,7 @@ def test_the_default_configuration_gives_the_single_envs_bits() -> None:
         for key in FLOAT_KEYS:
             np.testing.assert_array_equal(r1[4][key], r2[4][key])
         ended += int(r1[2].sum() + r1[3].sum())
-        alpha_limit += list(r1[4]["termination"]).count("alpha_limit")
+        alpha_limit += int(np.sum(r1[4]["termination"] == 1))  # TERMINATION_CAUSES[1]
     assert ended >= 16 and alpha_limit >= 8
 
 
@@ -118,11 +119,11 @@ def test_reset_options_apply_to_every_vehicle_and_autoreset() -> None:
         obs, rew, term, trunc, infos = envs.step(ones)  # full rudder: α-limit
         if term.all():
             break
-    assert list(infos["termination"]) == ["alpha_limit"] * 3
+    assert list(supercav_env.termination_name(infos["termination"])) == ["alpha_limit"] * 3
     obs, rew, term, trunc, infos = envs.step(ones)
     np.testing.assert_allclose(infos["depth"], 2.4)  # restarted from the same option
     np.testing.assert_array_equal(rew, 0.0)
-    assert not term.any() and list(infos["termination"]) == [None] * 3
+    assert not term.any() and list(infos["termination"]) == [0] * 3
 
 
 def test_seeding_is_reproducible_and_per_vehicle() -> None:
@@ -182,7 +183,7 @@ def test_the_one_call_step_equals_the_general_path_bit_for_bit() -> None:
 
 def test_returned_observations_and_infos_stay_as_returned() -> None:
     """What a step or reset returned is the caller's: later steps (with autoresets) and partial
-    resets leave it alone; the infos that are state rows are read-only views."""
+    resets leave it alone, and writing into a returned info does not reach the env."""
     envs = gym.make_vec("SupercavDepth-v0", num_envs=4)
     returned, kept = [], []
     for out in [envs.reset(seed=0)] + [envs.step(np.full((4, 1), 1.0, np.float32))
@@ -194,8 +195,11 @@ def test_returned_observations_and_infos_stay_as_returned() -> None:
     np.testing.assert_array_equal(obs[[1, 3]], returned[-1][0][[1, 3]])
     for out, copied in zip(returned, kept):
         assert data_equivalence(out, copied)
-    with pytest.raises(ValueError, match="read-only"):
-        returned[-1][-1]["alpha"][0] = 0.0
+    returned[-1][-1]["alpha"][:] = 1.0
+    returned[-1][-1]["depth"][:] = 100.0
+    after = envs.step(np.zeros((4, 1), np.float32))
+    assert np.abs(after[-1]["alpha"]).max() < envs.unwrapped.params.alpha_limit
+    assert np.abs(after[-1]["depth"] - 2.0).max() < 1.0
 
 
 def test_compiled_kernels_are_dropped_when_a_kernel_module_changes(tmp_path) -> None:
@@ -229,3 +233,36 @@ def test_a_reset_mask_of_no_vehicle_changes_nothing(noise: float) -> None:
     obs, infos = envs.reset(options={"reset_mask": np.zeros(3, dtype=bool)})
     np.testing.assert_array_equal(obs, first)
     assert not infos["_depth"].any()
+
+
+@pytest.mark.parametrize("mode", ["vector_entry_point", "sync"])
+def test_infos_are_fixed_dtype_numeric_arrays(mode: str) -> None:
+    """Every info, in the native vector env and under SyncVectorEnv alike, is a numeric array of
+    one dtype per key (bool masks), so torch.as_tensor takes each as it is."""
+    import torch
+
+    envs = gym.make_vec("SupercavDepth-v0", num_envs=4, vectorization_mode=mode)
+    seen = []
+    _, infos = envs.reset(seed=0)
+    seen.append(infos)
+    for _ in range(12):  # full rudder: every vehicle ends by the α-limit, then autoresets
+        seen.append(envs.step(np.ones((4, 1), np.float32))[4])
+
+    def leaves(d, prefix=""):
+        for key, value in d.items():
+            if isinstance(value, dict):
+                yield from leaves(value, prefix + key + ".")
+            else:
+                yield prefix + key, value
+
+    dtypes = {}
+    for infos in seen:
+        for key, value in leaves(infos):
+            assert isinstance(value, np.ndarray) and value.shape == (4,), key
+            kind = "b" if key.rsplit(".", 1)[-1].startswith("_") else ("i" if key == "termination"
+                                                                         else "f")
+            assert value.dtype.kind == kind, (key, value.dtype)
+            assert dtypes.setdefault(key, value.dtype) == value.dtype, key
+            torch.as_tensor(value)
+    codes = np.concatenate([i["termination"] for i in seen])
+    assert set(supercav_env.termination_name(codes)) == {"none", "alpha_limit"}

@@ -43,7 +43,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.rollout import lockstep, switches
+from baselines.rollout import ended_by, lockstep, switches
 
 ENV_ID = "SupercavDepth-v0"
 
@@ -147,9 +147,9 @@ def run_trajectories(
             rec["action"][k, i] = min(max(action, -1.0), 1.0)
             rec["alpha_peak"][k, i] = info["alpha_peak"]
             rec["reward"][k, i] = reward
-            if info["termination"] is not None or k + 1 >= n_steps:
+            if info["termination"] or k + 1 >= n_steps:
                 length[i] = k + 1
-                termination[i] = info["termination"]
+                termination[i] = ended_by(info["termination"])
     finally:
         for env in envs:
             env.close()
