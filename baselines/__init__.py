@@ -21,13 +21,24 @@ trajectories for the regression test: ``python -m baselines.golden``.
 """
 
 from .controllers import (
-    PI, PID, Controller, NominalModel, RelayAmplitudeWarning, RudderAlphaStep, SignSwitchingPID,
-    TrimHold, relay_amplitude_bound, rudder_alpha_step,
+    PI, PID, Controller, NominalModel, RelayAmplitudeWarning, SignSwitchingPID, TrimHold,
 )
 from .lqi import LQI
 from .mpc import LinearMPC
 
+CONTROLLERS: dict[str, type] = {
+    "sign_switching_pid": SignSwitchingPID,
+    "pid": PID,
+    "pi": PI,
+    "trim_hold": TrimHold,
+    "lqi": LQI,
+    "mpc": LinearMPC,
+}
+"""The registry of classical and optimal controllers: name → class (each has ``from_env``).
+``train.load_policy`` and every command line take these names; the learned agents ("ppo",
+"sac") are added there."""
+
 __all__ = [
-    "LQI", "LinearMPC", "PI", "PID", "Controller", "NominalModel", "RelayAmplitudeWarning",
-    "RudderAlphaStep", "SignSwitchingPID", "TrimHold", "relay_amplitude_bound", "rudder_alpha_step",
+    "CONTROLLERS", "LQI", "LinearMPC", "PI", "PID", "Controller", "NominalModel", "RelayAmplitudeWarning",
+    "SignSwitchingPID", "TrimHold",
 ]

@@ -1,9 +1,9 @@
-"""Classical depth controllers of the paper, Section 3, in this project's signs (model.md §1, §3).
+"""Classical depth controllers of the paper, Section 3, in this project's signs (docs/model.md §1, §3).
 
 Signs: depth h positive down, depth error e = h − h_c (m, positive = too deep), rudder k positive
 nose-up. The environment's action is a = (k_c − k_0) / k_auth, clipped to [−1, 1].
 
-* `SignSwitchingPID`: the relay law (29) with the bound (30) on its amplitude Δk (model.md §3.7-8):
+* `SignSwitchingPID`: the relay law (29) with the bound (30) on its amplitude Δk (docs/model.md §3.7-8):
   k_c = k_0 − Δk · sgn( k_P (h_c − h) + T_D (θ − θ_ref) + (1/T_I) ∫ (h_c − h) dt ).
 * `PID`: the linear law (28), k_c = k_0 − [k_P (h_c − h) + T_D d/dt (h_c − h) + (1/T_I) ∫ (h_c − h) dt]
   = k_0 + k_P e + T_D ė + (1/T_I) ∫ e dt, with ė = ḣ the observed depth rate; output saturated
@@ -30,7 +30,6 @@ the intended use; `PID` and `PI` apply their anti-windup only to their own integ
 
 from __future__ import annotations
 
-import functools
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -38,61 +37,13 @@ from typing import Any, Callable, ClassVar
 
 import numpy as np
 
-from supercav_env import dynamics
+from supercav_env import analysis
 from supercav_env.params import INTEGRAL_LIMIT, VehicleParams
 from supercav_env.task import OBSERVATION_NAMES
 
 N_OBS = len(OBSERVATION_NAMES)
 
 Decoder = Callable[[np.ndarray], dict[str, np.ndarray]]
-
-# --- the bound (30) -----------------------------------------------------------------------------
-STEP_TIME_GRID = np.linspace(0.0, 3.0, 30001)
-"""s: time grid (0.1 ms spacing) of the rudder→α step response used for its overshoot φ."""
-
-
-@dataclass(frozen=True)
-class RudderAlphaStep:
-    """The rudder→α unit step of the nominal linear model (M^α = M^α_s), eqs. (3)-(7).
-
-    The input is the rudder deflection k itself (no servo), the paper's rudder→α transfer
-    function; model.md §5 gives k_kα = 0.1439 and φ = 62.5 %.
-    """
-
-    static_gain: float  # k_kα, rad of α per rad of rudder
-    overshoot: float  # φ, fractional overshoot (0.625 = 62.5 %)
-    peak_time: float  # s
-
-
-@functools.lru_cache(maxsize=16)
-def rudder_alpha_step(params: VehicleParams) -> RudderAlphaStep:
-    """k_kα and φ of the rudder→α step, with python-control's ``step_info``.
-
-    Built on ``supercav_env.dynamics.state_matrices(params, servo=False)``, reduced to the (α, ω_z)
-    subsystem (α and ω_z do not depend on y or θ, which are pure integrators). Cached per
-    ``params`` (a frozen, hashable dataclass).
-    """
-    import control  # local import: python-control is slow to import and only needed here
-
-    A, B = dynamics.state_matrices(params, servo=False)
-    idx = [dynamics.ALPHA, dynamics.OMEGA]
-    sys = control.ss(A[np.ix_(idx, idx)], B[idx][:, [0]], np.array([[1.0, 0.0]]), 0.0)
-    info = control.step_info(sys, T=STEP_TIME_GRID)
-    static_gain = float(info["SteadyStateValue"])
-    return RudderAlphaStep(static_gain, float(info["Overshoot"]) / 100.0, float(info["PeakTime"]))
-
-
-def relay_amplitude_bound(params: VehicleParams) -> float:
-    """The largest relay amplitude Δk (rad) of eq. (30): (α_S − α_0) / (k_kα (1 + 2φ)).
-
-    A relay step of 2Δk that starts from α_0 − k_kα Δk peaks at α_0 + k_kα Δk (1 + 2φ) (model.md
-    §3.8). Necessary, not sufficient: with 240 ms sampling the loop at the bound diverges. 2.975°
-    for the default vehicle.
-    """
-    step = rudder_alpha_step(params)
-    alpha_0, _ = dynamics.trim(params)
-    return (params.alpha_limit - float(alpha_0)) / (step.static_gain * (1.0 + 2.0 * step.overshoot))
-
 
 class RelayAmplitudeWarning(UserWarning):
     """A `SignSwitchingPID` amplitude Δk above the bound (30): α may cross α_S."""
@@ -278,7 +229,7 @@ class Controller:
 
 class TrimHold(Controller):
     """The rudder frozen at the nominal trim k_0, eq. (15): action 0. Without integral action the
-    falling weight lifts the vehicle (0.45 m in 4 s from trim, model.md §5)."""
+    falling weight lifts the vehicle (0.45 m in 4 s from trim, docs/model.md §5)."""
 
     def _command(self, phys: dict[str, np.ndarray], integral: None) -> tuple[np.ndarray, None]:
         return np.full(phys["depth_error"].shape, self.model.k_0), None
@@ -296,7 +247,7 @@ class PID(Controller):
     Args:
         model: the nominal model (`NominalModel.from_env`).
         k_p: k_P, rad/m.
-        t_d: T_D, rad·s/m (a gain, model.md §3.6).
+        t_d: T_D, rad·s/m (a gain, docs/model.md §3.6).
         k_i: 1/T_I, rad/(m·s).
     """
 
@@ -341,7 +292,7 @@ class PID(Controller):
 class PI(PID):
     """(28) without the derivative: k_c = k_0 + k_P e + (1/T_I) ∫ e dt (saturated, anti-windup).
 
-    The paper's negative result (Section 3, model.md §5): no (k_P, 1/T_I) pair stabilises the
+    The paper's negative result (Section 3, docs/model.md §5): no (k_P, 1/T_I) pair stabilises the
     depth loop (the root locus keeps two branches in the right half plane). Kept to show it.
 
     Args:
@@ -360,7 +311,7 @@ class PI(PID):
 
 
 class SignSwitchingPID(Controller):
-    """The paper's sign-switching (relay) depth law (29), in this project's signs (model.md §3.7):
+    """The paper's sign-switching (relay) depth law (29), in this project's signs (docs/model.md §3.7):
 
         k_c = k_0 − Δk · sgn( k_P (h_c − h) + T_D (θ − θ_ref) + (1/T_I) ∫ (h_c − h) dt )
 
@@ -396,7 +347,7 @@ class SignSwitchingPID(Controller):
         self.k_i = _gain("k_i", k_i)  # 1/T_I, rad/(m·s)
         if on_bound not in ("warn", "error", "ignore"):
             raise ValueError(f"on_bound must be 'warn', 'error' or 'ignore', got {on_bound!r}")
-        self.delta_k_bound = relay_amplitude_bound(model.params)  # (30), rad
+        self.delta_k_bound = analysis.relay_bound(model.params)  # (30), rad
         worst = float(np.max(self.delta_k))
         if worst > self.delta_k_bound and on_bound != "ignore":
             msg = (f"SignSwitchingPID: delta_k = {math.degrees(worst):.4g} deg exceeds the bound "

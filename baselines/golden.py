@@ -22,16 +22,15 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-import supercav_env  # noqa: F401  (registers the environment)
+from supercav_env import ENV_ID
 
 from .controllers import PI, PID, Controller, SignSwitchingPID, TrimHold
 from .rollout import run_episodes
 
-ENV_ID = "SupercavDepth-v0"
 SEED = 7
 CONTROLLERS: dict[str, type[Controller]] = {
-    "SignSwitchingPID": SignSwitchingPID, "PID": PID, "PI": PI, "TrimHold": TrimHold,
-}
+    cls.__name__: cls for cls in (SignSwitchingPID, PID, PI, TrimHold)}
+"""The controllers with a golden file, by class name (the file's name)."""
 GOLDEN_DIR = Path(__file__).resolve().parents[1] / "tests" / "golden"
 RTOL = 1e-9
 ATOL = 1e-12

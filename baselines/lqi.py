@@ -31,9 +31,9 @@ The weight (Section 2, eqs. (22)-(24)). The linear model is about the trim at G_
 and G falls at k_G = 4.224 N/s, so the trim moves (α_0 ∝ G, 1.7 % of it in 4 s). The controller
 does not model it: the drift is a slowly varying input disturbance that the integral action
 rejects. For a ramp the integral leaves a constant depth offset (the loop has one integrator
-against a ramp disturbance, model.md §3.5); `LQI.weight_ramp_offset` gives it from the discrete
+against a ramp disturbance, docs/model.md §3.5); `LQI.weight_ramp_offset` gives it from the discrete
 closed loop: h − h_c = −6.2 mm with the default weights (the vehicle rides high), against
-−18.7 cm for the PID of model.md §5 (whose 1/T_I the tuned `baselines.PID` keeps). The default
+−18.7 cm for the PID of docs/model.md §5 (whose 1/T_I the tuned `baselines.PID` keeps). The default
 integral weight is light (integral_scale 1.25 m·s: the tuner's 4 s RMS objective hardly sees a
 slow offset), so the integral mode is slow (time constant 6.25 s).
 

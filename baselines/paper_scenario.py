@@ -4,16 +4,16 @@
 
 Two runs of ``SupercavDepth-v0`` with ``scenario="paper"`` (2 m, 4 s, 240 ms pitch-control
 sampling, 20 ms head-rudder conversion, the booster's weight ramp for 0.5 s then the
-sustainer's), from exact trim, driven by ``SignSwitchingPID`` with Δk = 1° (model.md §5):
+sustainer's), from exact trim, driven by ``SignSwitchingPID`` with Δk = 1° (docs/model.md §5):
 
 - constant speed (paper assumption 5), and
 - ``speed_model="varying"``: v̇ = (T(t) − D(v))/m − g sin Θ with the booster's 25 kN for 0.5 s,
   then a sustainer whose thrust equals the cruise drag.
 
 What a pitch-plane model cannot represent and is not faked: the launch at 44 m/s (below
-supercavitation speed, model.md §4: the runs start at the 200 m/s cruise, so the booster
+supercavitation speed, docs/model.md §4: the runs start at the 200 m/s cruise, so the booster
 accelerates a vehicle that is already cruising), the thrust misalignment of 0.4° in the
-horizontal plane and the initial roll of 20° (out of plane, model.md §3.10).
+horizontal plane and the initial roll of 20° (out of plane, docs/model.md §3.10).
 
 Writes ``fig10_speed_range.png`` (speed and range) and ``fig11_alpha_theta.png`` (α against
 ±α_S, and θ) to ``--out``, and prints the peak |α|/α_S and the final depth of each run.
@@ -103,7 +103,7 @@ def main(argv: list[str] | None = None) -> None:
                                      description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("docs/figures"))
     parser.add_argument("--delta-k-deg", type=float, default=1.0,
-                        help="relay amplitude Δk in degrees (default 1.0, model.md §5)")
+                        help="relay amplitude Δk in degrees (default 1.0, docs/model.md §5)")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     nominal = VehicleParams()

@@ -10,7 +10,7 @@ Method (deterministic, no random search):
 * Objective: the mean over episodes of the RMS depth error (m, `baselines.rollout`), subject to
   no α-limit termination and a margin: worst |α| (1 ms samples) ≤ ALPHA_MARGIN · α_S on every
   training episode. Infeasible gain sets score +inf.
-* Search: a log-spaced grid about the linear design of model.md §5 (k_P = 7.2955e-3 rad/m,
+* Search: a log-spaced grid about the linear design of docs/model.md §5 (k_P = 7.2955e-3 rad/m,
   T_D = 9.1194e-3 rad·s/m, 1/T_I = 1.4591e-3 rad/(m·s)), then a second, finer grid about the
   best point (``REFINE`` factor per axis). Every gain set of a grid runs on every training seed
   at once (`baselines.rollout.simulate`, the native vector env on the same core).
@@ -51,7 +51,7 @@ TEST_SEEDS = tuple(range(2000, 2100))
 ALPHA_MARGIN = 0.9
 """-: a tuned controller keeps worst |α| ≤ ALPHA_MARGIN · α_S on every training episode."""
 LINEAR_DESIGN = {"k_p": 7.2955e-3, "t_d": 9.1194e-3, "k_i": 1.4591e-3}
-"""The PID of model.md §5 (closed-loop poles −5.644 ± 40.699j, −0.563 ± 0.704j, −0.277)."""
+"""The PID of docs/model.md §5 (closed-loop poles −5.644 ± 40.699j, −0.563 ± 0.704j, −0.277)."""
 REFINE = 1.5
 """Ratio between neighbouring points of the second grid (the first uses factors of 2)."""
 MAX_COLUMNS = 40000
@@ -169,7 +169,7 @@ def tune(verbose: bool = True) -> dict[str, Any]:
     pid_test = evaluate(build_pid, env, [pid], TEST_SEEDS)[0]
     table["PID"] = {"gains": pid, "provenance": {
         **common, "search": f"{n_pid} gain sets: 11x9x7 grid, k_p x2^(-2..8), t_d "
-        f"x2^(-2..6), k_i x4^(-3..3) of model.md 5's linear design, then 5x5x5 (x{REFINE}, x{REFINE}, x2) about the best",
+        f"x2^(-2..6), k_i x4^(-3..3) of docs/model.md 5's linear design, then 5x5x5 (x{REFINE}, x{REFINE}, x2) about the best",
         "runtime_s": round(time.perf_counter() - t, 1), "train": pid_train, "test": pid_test}}
     if verbose:
         print(f"PID {pid}\n  train {pid_train}\n  test  {pid_test}", flush=True)
@@ -194,7 +194,7 @@ def tune(verbose: bool = True) -> dict[str, Any]:
     relay_test = evaluate(lambda g: SignSwitchingPID(model, **g), env, [relay], TEST_SEEDS)[0]
     table["SignSwitchingPID"] = {"gains": relay, "provenance": {
         **common, "search": f"{n_relay} gain sets: delta_k 0.1..1.0 x bound (30) = "
-        f"{math.degrees(bound):.4f} deg (10 points), t_d x2^(-6..3) of v*T_D of model.md 5, "
+        f"{math.degrees(bound):.4f} deg (10 points), t_d x2^(-6..3) of v*T_D of docs/model.md 5, "
         f"k_i x4^(-4..2) of its 1/T_I; then 5x5x5 (x1.1, x{REFINE}, x2) about the best; k_p fixed at "
         f"{d['k_p']} rad/m (only the direction of the gains matters inside sgn)",
         "delta_k_bound_rad": bound,

@@ -3,8 +3,8 @@
 Everything here is built from the environment's own physics core: the state-space model comes
 from :func:`supercav_env.dynamics.state_matrices` and the combined coefficients from
 :func:`supercav_env.dynamics.coefficients`, so the analysis and the environment cannot drift
-apart. Signs follow ``shared/design/model.md`` §1 (altitude y up positive, depth h = −y, rudder k
-positive nose-up); the controller acts on the altitude error, d = G_c (y_c − y) (model.md §3.4).
+apart. Signs follow docs/model.md §1 (altitude y up positive, depth h = −y, rudder k
+positive nose-up); the controller acts on the altitude error, d = G_c (y_c − y) (docs/model.md §3.4).
 
 Main entry points:
 
@@ -12,7 +12,7 @@ Main entry points:
 - :func:`transfer_functions` — the minimal SISO transfer functions of eqs. (17)-(21).
 - :func:`relay_bound`, :func:`ramp_offset`, :func:`d_min`, :func:`pid_loop` — the design
   quantities of eqs. (30), (27), (16) and (28).
-- :func:`summary` / :func:`summary_markdown` — model.md §5, row by row, recomputed here.
+- :func:`summary` / :func:`summary_markdown` — docs/model.md §5, row by row, recomputed here.
 
 ``python -m supercav_env.analysis --out DIR`` writes the paper's Figs. 3-9 as PNGs and the
 summary table as ``summary.md``.
@@ -21,6 +21,7 @@ summary table as ``summary.md``.
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -31,7 +32,7 @@ import control
 import numpy as np
 
 from . import dynamics
-from .params import DEG, VehicleParams
+from .params import BOOSTER_WEIGHT_RATE, DEG, VehicleParams
 
 STATES = ("altitude", "theta", "alpha", "omega")
 """State names of :func:`linear_model` (order of ``dynamics.state_matrices``); + "rudder"."""
@@ -44,11 +45,11 @@ TF_KEYS = tuple(f"{u}->{y}" for u in INPUTS for y in ("alpha", "omega", "theta",
 """Keys of :func:`transfer_functions`."""
 
 PID_KP = 7.2955e-3
-"""k_P, rad/m: proportional gain of the example PID (28), model.md §5."""
+"""k_P, rad/m: proportional gain of the example PID (28), docs/model.md §5."""
 PID_TD = 9.1194e-3
-"""T_D, rad·s/m: derivative gain of the example PID (28), a gain, not a time (model.md §3.6)."""
+"""T_D, rad·s/m: derivative gain of the example PID (28), a gain, not a time (docs/model.md §3.6)."""
 PID_KI = 1.4591e-3
-"""1/T_I, rad/(m·s): integral gain of the example PID (28), model.md §5."""
+"""1/T_I, rad/(m·s): integral gain of the example PID (28), docs/model.md §5."""
 
 STEP_TIME = 2.0
 """s: horizon of the rudder→α step response (≈ 3 settling times)."""
@@ -56,8 +57,6 @@ STEP_SAMPLES = 20001
 """-: samples of that horizon (0.1 ms spacing, so the 78 ms peak time is resolved to 0.1 %)."""
 OPEN_LOOP_TIME = 4.0
 """s: the paper's sailing time, for the open-loop weight-ramp drift (Section 4 item 3)."""
-BOOSTER_WEIGHT_RATE = 113.7
-"""N/s: k_G of the paper's booster through (23) (25 kN, I_sp 220 s), model.md §4."""
 _TEST_POINT = 10.0j
 """rad/s: point of the s-plane where a transfer function's gain is matched to its state space."""
 
@@ -75,7 +74,7 @@ def linear_model(params: VehicleParams | None = None, servo: bool = False) -> co
     """The linearised pitch plane of eqs. (3)-(7) (M^α = M^α_s, |α| ≤ α_S), continuous time.
 
     States: altitude y (m), θ (rad), α (rad), ω_z (rad/s), and with ``servo`` the rudder
-    deflection k (rad, first-order lag of time constant t_conv/3, model.md §6). Inputs:
+    deflection k (rad, first-order lag of time constant t_conv/3, docs/model.md §6). Inputs:
     ``rudder`` (rad: the deflection, or its command when ``servo``) and ``weight`` G (N, the
     deviation from G_0 in a linear reading). Outputs: ``alpha``, ``omega``, ``theta``,
     ``altitude`` and ``depth`` = −altitude (m). The matrices are those of the environment,
@@ -88,7 +87,7 @@ def linear_model(params: VehicleParams | None = None, servo: bool = False) -> co
     C = np.zeros((len(OUTPUTS), n))
     for row, name in enumerate(("alpha", "omega", "theta", "altitude")):
         C[row, states.index(name)] = 1.0
-    C[OUTPUTS.index("depth"), states.index("altitude")] = -1.0  # h = −y (model.md §1)
+    C[OUTPUTS.index("depth"), states.index("altitude")] = -1.0  # h = −y (docs/model.md §1)
     return control.ss(A, B, C, np.zeros((len(OUTPUTS), len(INPUTS))),
                       states=list(states), inputs=list(INPUTS), outputs=list(OUTPUTS),
                       name="supercav_servo" if servo else "supercav")
@@ -112,7 +111,7 @@ def _minimal_tf(sub: control.StateSpace, name: str) -> control.TransferFunction:
 
 
 def transfer_functions(params: VehicleParams | None = None) -> dict[str, control.TransferFunction]:
-    """The transfer functions of eqs. (17)-(21), altitude convention (model.md §3.1), minimal.
+    """The transfer functions of eqs. (17)-(21), altitude convention (docs/model.md §3.1), minimal.
 
     Keys ``"rudder->alpha"`` … ``"weight->altitude"`` (see ``TF_KEYS``); units rad/rad,
     (rad/s)/rad, rad/rad, m/rad for the rudder and rad/N, (rad/s)/N, rad/N, m/N for the weight.
@@ -150,11 +149,14 @@ def alpha_step_info(params: VehicleParams | None = None) -> dict[str, float]:
     return info
 
 
+@functools.lru_cache(maxsize=16)
 def relay_bound(params: VehicleParams | None = None) -> float:
     """The largest relay amplitude Δk of eq. (30), rad: (α_S − α_0) / (k_kα (1 + 2φ)).
 
     k_kα: rudder→α static gain; φ: fractional overshoot of the rudder→α unit step
-    (``control.step_info``); α_0: the trim (14). Necessary, not sufficient (model.md §3.8).
+    (``control.step_info``); α_0: the trim (14). Necessary, not sufficient (docs/model.md §3.8):
+    a relay step of 2Δk from α_0 − k_kα Δk peaks at α_0 + k_kα Δk (1 + 2φ). Cached per vehicle
+    (a frozen, hashable dataclass), since every `SignSwitchingPID` checks its amplitude here.
     """
     p = _params(params)
     info = alpha_step_info(p)
@@ -173,7 +175,7 @@ def ramp_offset(params: VehicleParams | None = None, integral_gain: float = PID_
     """Steady altitude offset under the weight ramp G(s) = −k_G/s², eq. (27) corrected, m.
 
     y_ss = −M^α k_G / (K_I (A^α M^d − A^d M^α)) with K_I = 1/T_I (rad/(m·s)) the integral gain
-    of the depth controller (model.md §3.5); positive means the vehicle settles above its
+    of the depth controller (docs/model.md §3.5); positive means the vehicle settles above its
     commanded altitude. ``rate`` is k_G in N/s (default: :func:`weight_rate`).
     Infinite without integral action (``integral_gain`` = 0).
     """
@@ -269,7 +271,7 @@ def pid_loop(params: VehicleParams | None = None, kp: float = PID_KP, td: float 
              ki: float = PID_KI) -> LoopProperties:
     """Depth loop under the PID of eq. (28): d = G_c (y_c − y) on the rudder→altitude plant.
 
-    Defaults: the example gains of model.md §5. Returns closed-loop poles and margins
+    Defaults: the example gains of docs/model.md §5. Returns closed-loop poles and margins
     (:class:`LoopProperties`).
     """
     plant = transfer_functions(params)["rudder->altitude"]
@@ -329,10 +331,10 @@ def open_loop_rise(params: VehicleParams | None = None, rate: float | None = Non
     return float(control.forced_response(g, t, -k_G * t).outputs[-1])
 
 
-# --- model.md §5, row by row --------------------------------------------------------------------
+# --- docs/model.md §5, row by row --------------------------------------------------------------------
 class SummaryRow(NamedTuple):
-    """One row of model.md §5 recomputed: ``holds`` is True when the paper's claim is borne out
-    and every number agrees with model.md §5 within its tolerance (about 1 %)."""
+    """One row of docs/model.md §5 recomputed: ``holds`` is True when the paper's claim is borne out
+    and every number agrees with docs/model.md §5 within its tolerance (about 1 %)."""
 
     quantity: str
     claim: str
@@ -349,10 +351,10 @@ def _close(value: float, expected: float, rtol: float = 0.01) -> bool:
 
 
 def summary(params: VehicleParams | None = None) -> list[SummaryRow]:
-    """Every row of model.md §5 that is a property of the linear model, recomputed.
+    """Every row of docs/model.md §5 that is a property of the linear model, recomputed.
 
     The relay-law rows (a sampled, switching, nonlinear closed loop) are not: they belong to the
-    environment's simulations. "value here" shows this model's number, with model.md §5's
+    environment's simulations. "value here" shows this model's number, with docs/model.md §5's
     expected value in brackets.
     """
     p = _params(params)
@@ -477,7 +479,7 @@ def summary(params: VehicleParams | None = None) -> list[SummaryRow]:
     rise, rise_b = open_loop_rise(p), open_loop_rise(p, BOOSTER_WEIGHT_RATE)
     rows.append(SummaryRow("open loop, rudder frozen at d_0, 4 s", "the trajectory slants upward",
                            f"rises {rise:.2f} m with k_G = {weight_rate(p):.3f} N/s, "
-                           f"{rise_b:.1f} m with {BOOSTER_WEIGHT_RATE} N/s [0.45 m, about 12 m]",
+                           f"{rise_b:.1f} m with {BOOSTER_WEIGHT_RATE:.1f} N/s [0.45 m, about 12 m]",
                            rise > 0 and _close(rise, 0.45) and _close(rise_b, 12.0, 0.05)))
     return [r._replace(value=_MINUS.sub("−", r.value)) for r in rows]
 
@@ -485,14 +487,14 @@ def summary(params: VehicleParams | None = None) -> list[SummaryRow]:
 def summary_markdown(rows: Sequence[SummaryRow]) -> str:
     """The rows of :func:`summary` as a Markdown table (one line per row)."""
     lines = [
-        "# Linear analysis: model.md §5 recomputed",
+        "# Linear analysis: docs/model.md §5 recomputed",
         "",
         "Generated by `python -m supercav_env.analysis`. \"value here\" is this code's number, "
-        "model.md §5's in brackets; \"holds\" means the paper's claim is borne out and the numbers "
+        "docs/model.md §5's in brackets; \"holds\" means the paper's claim is borne out and the numbers "
         "agree within about 1 %. The relay-law rows of §5 are closed-loop simulations of the "
         "environment, not properties of the linear model, and are not listed.",
         "",
-        "| quantity | paper's claim | value here [model.md §5] | holds |",
+        "| quantity | paper's claim | value here [docs/model.md §5] | holds |",
         "|---|---|---|---|",
     ]
     def cell(text: str) -> str:
@@ -664,7 +666,7 @@ def main(argv: list[str] | None = None) -> None:
     """``python -m supercav_env.analysis --out DIR``: figures 3-9 and summary.md into DIR."""
     parser = argparse.ArgumentParser(prog="python -m supercav_env.analysis",
                                      description="Linear analysis of the default vehicle: "
-                                                 "the paper's Figs. 3-9 and model.md §5.")
+                                                 "the paper's Figs. 3-9 and docs/model.md §5.")
     parser.add_argument("--out", default="docs/figures",
                         help="output directory (default docs/figures)")
     args = parser.parse_args(argv)

@@ -1,7 +1,7 @@
 """The physics core: pitch-plane dynamics of the paper, eqs. (3)-(16) and (22)-(24).
 
 One core serves the single environment, the vector environment and the analysis. Signs follow
-``shared/design/model.md`` §1: altitude y up positive (users see depth h = −y), k (rudder)
+docs/model.md §1: altitude y up positive (users see depth h = −y), k (rudder)
 positive nose-up, G the weight not carried by buoyancy, downward.
 
 Equations (3)-(7), altitude convention, constant speed v::
@@ -35,13 +35,14 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Union
+from typing import TYPE_CHECKING, Union
 
 import numba
 import numpy as np
 import scipy.linalg
 
-from .params import VehicleParams
+if TYPE_CHECKING:  # the functions here read a VehicleParams' fields; params imports this module
+    from .params import VehicleParams
 
 ArrayLike = Union[float, np.ndarray]
 
@@ -62,7 +63,7 @@ class Coefficients:
 
     A_d: ArrayLike  # A^d, N/rad, eq. (8)
     A_alpha: ArrayLike  # A^α, N/rad, eq. (9)
-    A_omega: ArrayLike  # A^ω, N·s/rad, eq. (10) corrected (model.md §3.2)
+    A_omega: ArrayLike  # A^ω, N·s/rad, eq. (10) corrected (docs/model.md §3.2)
     M_d: ArrayLike  # M^d, N·m/rad, eq. (11)
     M_alpha_s: ArrayLike  # M^α for |α| ≤ α_S, N·m/rad, eq. (12)
     M_alpha_b: ArrayLike  # M^α for |α| > α_S, N·m/rad, eq. (12)

@@ -14,9 +14,9 @@ from gymnasium import spaces
 from . import dynamics
 from .dynamics import N_STATE, Plant
 from .params import (
-    CONTROL_PERIOD, EPISODE_TIME, MAX_EPISODE_STEPS, OBSERVATION_BOUND, PAPER_CONTROL_PERIOD,
-    TARGET_DEPTH,
-    RandomizationRanges, RewardWeights, StartDistribution, VehicleParams, rocket_weight_rate,
+    EPISODE_TIME, MAX_EPISODE_STEPS, OBSERVATION_BOUND, SCENARIOS, TARGET_DEPTH,
+    CONTROL_PERIOD, RandomizationRanges, RewardWeights, StartDistribution, VehicleParams,
+    scenario_params,
 )
 from .task import (
     COMPUTED_INFOS, OBSERVATION_NAMES, WORK_SIZE, Task, step_one_kernel, steps_for,
@@ -24,32 +24,7 @@ from .task import (
 
 _INTEGRAL, _PREV_ACTION, _STEPS, _TARGET = range(N_STATE, WORK_SIZE)  # work-vector slots
 
-SCENARIOS = ("cruise", "paper")
 STATE_OPTION_KEYS = ("depth", "theta", "alpha", "omega", "rudder")
-
-PAPER_BOOSTER_THRUST = 25e3  # N, Section 4 item 6
-PAPER_BOOSTER_IMPULSE = 220.0  # s, specific impulse, Section 4 item 6
-PAPER_BOOSTER_TIME = 0.5  # s, Section 4 item 6
-
-
-def scenario_params(scenario: str, params: VehicleParams) -> tuple[VehicleParams, float]:
-    """The vehicle and control period of a named scenario, built on ``params``.
-
-    "cruise": ``params`` as given, 20 ms control period. "paper": Section 4 as far as a
-    pitch-plane, constant-speed model allows: the booster's weight ramp for 0.5 s (eq. 23,
-    25 kN at I_sp 220 s: 113.6 N/s) then the water-ramjet sustainer's (eq. 24), 240 ms sampling,
-    20 ms rudder conversion. Not represented: the launch at 44 m/s (below supercavitation speed,
-    model.md §4), the thrust misalignment in the horizontal plane and the initial roll (out of
-    plane, model.md §3.10).
-    """
-    if scenario == "cruise":
-        return params, CONTROL_PERIOD
-    if scenario == "paper":
-        sustainer = params.weight_ramp[-1][1]
-        booster = rocket_weight_rate(PAPER_BOOSTER_THRUST, PAPER_BOOSTER_IMPULSE)
-        ramp = ((PAPER_BOOSTER_TIME, booster), (math.inf, sustainer))
-        return params.replace(weight_ramp=ramp), PAPER_CONTROL_PERIOD
-    raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
 
 
 def _target_schedule(value: Any) -> tuple[tuple[float, float], ...] | None:
@@ -183,8 +158,8 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
 
     | Parameter                  | Type          | Default          | Description                     |
     |----------------------------|---------------|------------------|---------------------------------|
-    | `params`                   | VehicleParams | `VehicleParams()`| the vehicle (model.md §4)       |
-    | `scenario`                 | str           | `"cruise"`       | "cruise" or "paper" (Section 4) |
+    | `params`                   | VehicleParams | `VehicleParams()`| the vehicle (docs/model.md §4)       |
+    | `scenario`                 | str           | `"nominal"`      | "nominal", "booster" or "paper" |
     | `control_period`           | float, s      | 0.02 (paper 0.24)| zero-order-hold period          |
     | `episode_time`             | float, s      | 4.0              | truncation time (at most 10⁶ control periods) |
     | `target_depth`             | float, m, or schedule | 2.0      | depth to hold, or ((t s, h m), ...) |
@@ -234,7 +209,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     def __init__(
         self,
         params: VehicleParams | None = None,
-        scenario: str = "cruise",
+        scenario: str = "nominal",
         control_period: float | None = None,
         episode_time: float = EPISODE_TIME,
         target_depth: float | Sequence[tuple[float, float]] = TARGET_DEPTH,

@@ -1,6 +1,6 @@
 """Every default of the model, in one place, with unit and provenance.
 
-Source: ``shared/design/model.md`` §4 (the default vehicle, a documented component build-up:
+Source: docs/model.md §4 (the default vehicle, a documented component build-up:
 the paper gives almost no numbers) and the paper, "Studies on Fixed-depth Control of
 Supercavitating Vehicles", Acta Automatica Sinica 2010 (equation numbers are the paper's).
 
@@ -12,6 +12,8 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+
+from .dynamics import trim
 
 DEG = math.pi / 180.0  # rad per degree
 
@@ -26,7 +28,7 @@ def water_ramjet_weight_rate(
 def rocket_weight_rate(thrust: float, specific_impulse: float) -> float:
     """k_G of a rocket, eq. (23) k_G = ṁ_f g with ṁ_f = T / (I_sp g): k_G = T / I_sp, N/s.
 
-    The paper's booster (25 kN, I_sp 220 s) gives 113.6 N/s.
+    The paper's booster (25 kN, I_sp 220 s) gives 113.6 N/s (`BOOSTER_WEIGHT_RATE`).
     """
     return thrust / specific_impulse
 
@@ -36,14 +38,14 @@ class VehicleParams:
     """The pitch-plane vehicle of eqs. (3)-(13): a 200 mm, 100 kg body cruising at 200 m/s.
 
     Each field gives its unit and its provenance ("paper" for a number the paper prints,
-    "estimate" for model.md §4's component build-up). Construction validates every field and
+    "estimate" for docs/model.md §4's component build-up). Construction validates every field and
     the trim (|α_0| < α_S); an invalid value raises ``ValueError`` naming the field.
 
     Replace fields with ``dataclasses.replace(params, speed=180.0)`` or ``params.replace(...)``.
     """
 
     speed: float = 200.0
-    """v, m/s: cruise speed, held constant (paper assumption 5; model.md §3.10 reads the garbled
+    """v, m/s: cruise speed, held constant (paper assumption 5; docs/model.md §3.10 reads the garbled
     Section 4 item 5 as 200 m/s)."""
     water_density: float = 1025.0
     """ρ, kg/m³: sea water."""
@@ -59,7 +61,7 @@ class VehicleParams:
     inertia: float = 25.0
     """J_z, kg·m²: pitch moment of inertia, estimate (radius of gyration L/4)."""
     cavitator_area: float = 3.0663e-4
-    """A_d, m²: disk cavitator (the head rudder) of radius 9.88 mm, estimate (model.md §3.9)."""
+    """A_d, m²: disk cavitator (the head rudder) of radius 9.88 mm, estimate (docs/model.md §3.9)."""
     body_area: float = 3.1416e-2
     """A_b, m²: body cross-section, radius 0.100 m (paper: calibre 200 mm)."""
     lift_rudder: float = 0.82476
@@ -67,7 +69,7 @@ class VehicleParams:
     lift_alpha: float = 0.10805
     """C_D^α, 1/rad on A_b, eq. (9): fins and cavitator, estimate."""
     lift_omega: float = 0.03267
-    """C_D^ω, - on A_b per unit ωL/v, eq. (10) as corrected in model.md §3.2, estimate."""
+    """C_D^ω, - on A_b per unit ωL/v, eq. (10) as corrected in docs/model.md §3.2, estimate."""
     moment_rudder: float = 0.49486
     """m_d^d, 1/rad on A_d L, eq. (11): cavitator 1.20 m ahead of the CG, estimate."""
     moment_alpha_stable: float = -0.03267
@@ -95,14 +97,14 @@ class VehicleParams:
     to keep the cavitator in its linear range."""
     servo: str = "lag"
     """Head-rudder servo model: "lag" (first-order, time constant t_conv/3: 95 % of a full swing in
-    t_conv, keeps the plant linear) or "rate_limit" (|k̇| ≤ 2 k_auth / t_conv, model.md §6)."""
+    t_conv, keeps the plant linear) or "rate_limit" (|k̇| ≤ 2 k_auth / t_conv, docs/model.md §6)."""
     speed_model: str = "constant"
     """"constant" (paper assumption 5: v fixed, the linear exact step applies) or "varying"
-    (model.md §6: v̇ = (T(t) − D(v))/m − g sin Θ, coefficients (8)-(13) recomputed with v at
+    (docs/model.md §6: v̇ = (T(t) − D(v))/m − g sin Θ, coefficients (8)-(13) recomputed with v at
     every RK4 stage; every step takes the RK4 path)."""
     drag_coefficient: float = 0.00805
     """C_D, - on A_b: whole-vehicle drag D = ½ ρ A_b C_D v² of eq. (1), the paper's 0.00805 read
-    as in model.md §3.9 (a disk cavitator of radius 9.88 mm at σ = 0.00581). Used only by
+    as in docs/model.md §3.9 (a disk cavitator of radius 9.88 mm at σ = 0.00581). Used only by
     ``speed_model="varying"``."""
     thrust: tuple[tuple[float, float], ...] | None = None
     """Thrust T(t) as segments ``((duration s, thrust N), ...)``, the last one lasting; ``None``
@@ -154,8 +156,6 @@ class VehicleParams:
         object.__setattr__(self, "weight_ramp", _validated_ramp(self.weight_ramp, "weight_ramp",
                                                                 "k_G N/s"))
         # Trim feasibility, eq. (14): |α_0| < α_S at the initial weight G_0 = m g.
-        from .dynamics import trim  # local import: dynamics imports this module
-
         alpha_0, _ = trim(self)
         if not abs(alpha_0) < self.alpha_limit:
             raise ValueError(
@@ -171,7 +171,7 @@ class VehicleParams:
 
     @property
     def cruise_drag(self) -> float:
-        """D(v) = ½ ρ A_b C_D v² at ``speed``, N, eq. (1) as read in model.md §3.9."""
+        """D(v) = ½ ρ A_b C_D v² at ``speed``, N, eq. (1) as read in docs/model.md §3.9."""
         return 0.5 * self.water_density * self.body_area * self.drag_coefficient * self.speed ** 2
 
     @property
@@ -237,6 +237,39 @@ INTEGRAL_LIMIT = 5.0
 documented anti-windup of the observation itself, so it stays bounded)."""
 
 
+# --- Scenarios: the vehicle and control period of each named case (the env's `scenario`) --------
+PAPER_BOOSTER_THRUST = 25e3
+"""N: the paper's booster thrust (Section 4 item 6)."""
+PAPER_BOOSTER_IMPULSE = 220.0
+"""s: the booster's specific impulse (Section 4 item 6)."""
+PAPER_BOOSTER_TIME = 0.5
+"""s: the booster's burn time (Section 4 item 6)."""
+BOOSTER_WEIGHT_RATE = rocket_weight_rate(PAPER_BOOSTER_THRUST, PAPER_BOOSTER_IMPULSE)
+"""N/s: k_G of the paper's booster through (23), 113.6 N/s."""
+SCENARIOS = ("nominal", "booster", "paper")
+"""The env's ``scenario`` values (see `scenario_params`)."""
+
+
+def scenario_params(scenario: str, params: VehicleParams) -> tuple[VehicleParams, float]:
+    """The vehicle and default control period of a named scenario, built on ``params``.
+
+    "nominal": ``params`` as given, 20 ms control period. "booster": the booster's weight ramp
+    for 0.5 s (eq. 23, 25 kN at I_sp 220 s: 113.6 N/s), then the water-ramjet sustainer's
+    (``params``' last ramp segment, eq. 24), at 20 ms. "paper": Section 4 as far as a
+    pitch-plane, constant-speed model allows: that ramp at the paper's 240 ms sampling, 20 ms
+    rudder conversion. Not represented: the launch at 44 m/s (below supercavitation speed,
+    docs/model.md §4), the thrust misalignment in the horizontal plane and the initial roll (out
+    of plane, docs/model.md §3.10).
+    """
+    if scenario not in SCENARIOS:
+        raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+    if scenario == "nominal":
+        return params, CONTROL_PERIOD
+    ramp = ((PAPER_BOOSTER_TIME, BOOSTER_WEIGHT_RATE), (math.inf, params.weight_ramp[-1][1]))
+    period = PAPER_CONTROL_PERIOD if scenario == "paper" else CONTROL_PERIOD
+    return params.replace(weight_ramp=ramp), period
+
+
 @dataclass(frozen=True)
 class StartDistribution:
     """Uniform perturbations of the start about trim at the target depth (default task)."""
@@ -283,7 +316,7 @@ class RewardWeights:
 
 
 DISK_DRAG_COEFFICIENT = 0.82
-"""C_x0, -: drag coefficient of a disk cavitator at σ = 0; C_x = C_x0 (1 + σ) (model.md §4, §3.9).
+"""C_x0, -: drag coefficient of a disk cavitator at σ = 0; C_x = C_x0 (1 + σ) (docs/model.md §4, §3.9).
 Sizes the cavity (rendering)."""
 
 
@@ -300,7 +333,7 @@ class RandomizationRanges:
 
     Each relative field r draws a factor U(1 − r, 1 + r) per episode, independently per
     quantity. Estimates of plausible uncertainty for a vehicle whose coefficients come from a
-    component build-up (model.md §4), not measured data.
+    component build-up (docs/model.md §4), not measured data.
     """
 
     hydrodynamics: float = 0.15

@@ -22,17 +22,17 @@ A frame is an (H, W, 3) uint8 array, 400 × 600 by default, drawn by pure numpy 
   k_0 ± k_auth (bar from the trim k_0, a triangle at the command k_c); time and depth error.
 
 Cavity (`cavity_size`, `cavity_radius`): a disk cavitator of radius R_n = √(A_d/π) (9.88 mm)
-and drag coefficient C_x = 0.82(1 + σ) at the cavitation number σ of the params (model.md §4).
+and drag coefficient C_x = 0.82(1 + σ) at the cavitation number σ of the params (docs/model.md §4).
 Maximum radius R_max = R_n √(C_x/σ) (117.7 mm) and length L_c = 2 R_n √(C_x ln(1/σ)) / σ
 (7.01 m), Garabedian's asymptotic formulas; the outline is Garabedian's ellipsoid (Logvinovich's
 profile far from the cavitator), R(x) = R_max √(1 − (1 − 2x/L_c)²) at a distance x behind the
 cavitator, never below R_n. The cavity's axis runs straight aft from the cavitator along the
 current velocity (flight-path angle Θ = θ − α); σ is the params' constant, not the local depth's.
-Out of scope: the cavity's curvature along a curved path, its memory (model.md §6), its
+Out of scope: the cavity's curvature along a curved path, its memory (docs/model.md §6), its
 deformation by gravity; near the surface the cavity is simply cut off above the water line (no
 venting model).
 
-Body (illustrative; model.md §4 gives only calibre, length and the cavitator's lever arm): a cone
+Body (illustrative; docs/model.md §4 gives only calibre, length and the cavitator's lever arm): a cone
 from the cavitator's radius at the nose to the body radius at ``BODY_CONE_FRACTION`` · L, then a
 cylinder to the tail. The centre of gravity is m_d^d L / C_D^d (1.20 m) behind the nose, the
 cavitator's lever arm of eqs. (8) and (11). The body pitches about it by θ; the cavity starts at
@@ -41,13 +41,12 @@ the nose, so the tail sits L sin α below the cavity's axis.
 Rendering reads only what `SupercavDepthEnv` hands it (the ``info`` dict of ``reset`` and
 ``step``); it never touches the env's state or random generator.
 
-``python -m supercav_env.render --out docs/figures/render_strip.png [--policy pid]`` writes a
-strip of frames from one seeded episode.
+`episode_frames` and `strip` make a strip of frames from one seeded episode; ``python -m train
+render --out docs/figures/render_strip.png --policy ppo`` writes the README's.
 """
 
 from __future__ import annotations
 
-import argparse
 import functools
 import math
 import os
@@ -56,9 +55,11 @@ from collections import deque
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from .params import DISK_DRAG_COEFFICIENT, VehicleParams
+from .registration import ENV_ID
 from .task import steps_for, termination_name
 
 # --- drawing constants (documented; none of them is physics) ------------------------------------
@@ -110,7 +111,7 @@ def cavity_size(params: VehicleParams) -> tuple[float, float, float]:
     """(R_n, R_max, L_c) in m: cavitator radius, maximum cavity radius, cavity length.
 
     R_n = √(A_d/π); C_x = 0.82 (1 + σ); R_max = R_n √(C_x/σ); L_c = 2 R_n √(C_x ln(1/σ)) / σ
-    (Garabedian). Defaults: 9.88 mm, 117.7 mm, 7.01 m (model.md §4). Raises ValueError if
+    (Garabedian). Defaults: 9.88 mm, 117.7 mm, 7.01 m (docs/model.md §4). Raises ValueError if
     σ (``params.cavitation_number``) is not in (0, 1): no finite supercavity to draw.
     """
     sigma = params.cavitation_number
@@ -697,34 +698,8 @@ def _check_human_display() -> None:
             'SDL_VIDEODRIVER=dummy to run the human mode with no window')
 
 
-# --- command line: a strip of frames from one episode --------------------------------------------
-CLASSICAL_POLICIES = ("pid", "sign_switching_pid", "pi", "trim_hold")
-STRIP_SEED = 3
-"""Reset seed of the README strip: the default task's start 0.25 m shallower than the target."""
-STRIP_TIMES = (0.0, 0.2, 0.4, 0.8, 4.0)
-"""s: times of the README strip's frames (the transient, then the end of the episode)."""
-
-
-def load_policy(spec: str, env: Any) -> Any:
-    """A policy with the stable-baselines3 ``predict`` contract: a classical controller of
-    `baselines` by name (``CLASSICAL_POLICIES``), anything else through ``train.load_policy``
-    (e.g. "ppo", "ppo=runs/ppo")."""
-    name = spec.strip().lower()
-    if name in CLASSICAL_POLICIES:
-        from baselines import PI, PID, SignSwitchingPID, TrimHold
-
-        cls = {"pid": PID, "sign_switching_pid": SignSwitchingPID, "pi": PI,
-               "trim_hold": TrimHold}[name]
-        return cls.from_env(env)
-    try:
-        from train import load_policy as train_load_policy
-    except ImportError as exc:
-        raise ValueError(f"--policy {spec!r}: not one of {CLASSICAL_POLICIES}, and "
-                         f"train.load_policy is not available ({exc})") from None
-    return train_load_policy(spec, env)
-
-
-def episode_frames(policy: str = "pid", seed: int = 0, frames: int = 5,
+# --- a strip of frames from one episode ------------------------------------------------------
+def episode_frames(policy: Any = None, seed: int = 0, frames: int = 5,
                    env_kwargs: Mapping[str, Any] | None = None,
                    reset_options: Mapping[str, Any] | None = None,
                    action: float | None = None, times: Sequence[float] | None = None
@@ -733,7 +708,9 @@ def episode_frames(policy: str = "pid", seed: int = 0, frames: int = 5,
     the steps nearest to ``times``.
 
     Args:
-        policy: a spec of `load_policy`; ignored when ``action`` is given.
+        policy: anything with the stable-baselines3 ``predict`` contract on raw observations
+            (a controller of ``baselines``, ``train.load_policy(spec, env)``); ignored when
+            ``action`` is given.
         seed: reset seed.
         frames: number of frames (>= 1), when ``times`` is None.
         times: s, the times of the frames (each taken at the nearest step of the episode).
@@ -744,12 +721,12 @@ def episode_frames(policy: str = "pid", seed: int = 0, frames: int = 5,
     Returns:
         (frames, their times in s).
     """
-    import gymnasium as gym
-
     if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
         raise ValueError(f"frames must be an int >= 1, got {frames!r}")
-    env = gym.make("SupercavDepth-v0", render_mode="rgb_array", **dict(env_kwargs or {}))
-    ctrl = None if action is not None else load_policy(policy, env)
+    if policy is None and action is None:
+        raise ValueError("give a policy (with a predict method) or a constant action")
+    env = gym.make(ENV_ID, render_mode="rgb_array", **dict(env_kwargs or {}))
+    ctrl = None if action is not None else policy
     obs, info = env.reset(seed=seed, options=None if reset_options is None else dict(reset_options))
     shots, stamps = [env.render()], [info["time"]]
     state, start, done = None, True, False
@@ -784,39 +761,3 @@ def strip(frames: Sequence[np.ndarray], gap: int = 6) -> np.ndarray:
     for f in frames:
         parts.extend([f, sep])
     return np.concatenate(parts[:-1], axis=1)
-
-
-def main(argv: list[str] | None = None) -> None:
-    """``python -m supercav_env.render --out PATH.png [--policy pid] [--times ... | --frames N]
-    [--seed 3] [--scenario cruise]``."""
-    parser = argparse.ArgumentParser(
-        prog="python -m supercav_env.render",
-        description="Write a PNG strip of frames from one seeded SupercavDepth-v0 episode.")
-    parser.add_argument("--out", required=True, help="output PNG path")
-    parser.add_argument("--policy", default="pid",
-                        help=f"{', '.join(CLASSICAL_POLICIES)} or a train.load_policy spec "
-                             f"(e.g. ppo, ppo=runs/ppo); default pid")
-    parser.add_argument("--times", type=float, nargs="+", default=None,
-                        help=f"times of the frames, s (default {' '.join(map(str, STRIP_TIMES))})")
-    parser.add_argument("--frames", type=int, default=None,
-                        help="instead of --times: this many frames evenly spaced over the episode")
-    parser.add_argument("--seed", type=int, default=STRIP_SEED,
-                        help=f"reset seed (default {STRIP_SEED}: a start 0.25 m shallow)")
-    parser.add_argument("--scenario", default="cruise", help="cruise (default) or paper")
-    args = parser.parse_args(argv)
-    from PIL import Image  # Pillow: a dependency of matplotlib
-
-    import supercav_env  # noqa: F401  (registers the id)
-
-    times = args.times if args.times is not None or args.frames else STRIP_TIMES
-    shots, times = episode_frames(args.policy, args.seed, args.frames or 5,
-                                  env_kwargs={"scenario": args.scenario}, times=times)
-    out = os.path.abspath(args.out)
-    os.makedirs(os.path.dirname(out), exist_ok=True)
-    Image.fromarray(strip(shots)).save(out, optimize=True)
-    print(f"wrote {out}: {len(shots)} frames at t = "
-          f"{', '.join(f'{t:.2f}' for t in times)} s (policy {args.policy}, seed {args.seed})")
-
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,6 @@
-"""Tests of ``supercav_env.analysis`` against model.md §5 and against the environment's own step.
+"""Tests of ``supercav_env.analysis`` against docs/model.md §5 and against the environment's own step.
 
-Expected values are model.md §5's (tolerance about 1 % unless a row says otherwise). The
+Expected values are docs/model.md §5's (tolerance about 1 % unless a row says otherwise). The
 discretisation test linearises ``dynamics.Plant.step`` by finite differences about trim and
 compares it with the zero-order-hold discretisation of the analytic model, to 1e-6 relative.
 """
@@ -14,9 +14,11 @@ import numpy as np
 import pytest
 
 from supercav_env import analysis, dynamics
-from supercav_env.params import CONTROL_PERIOD, DEG, PAPER_CONTROL_PERIOD, VehicleParams
+from supercav_env.params import (
+    BOOSTER_WEIGHT_RATE, CONTROL_PERIOD, DEG, PAPER_CONTROL_PERIOD, VehicleParams,
+)
 
-RTOL = 0.01  # model.md §5: "tolerance about 1 % unless noted"
+RTOL = 0.01  # docs/model.md §5: "tolerance about 1 % unless noted"
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +64,7 @@ def test_trim(params: VehicleParams) -> None:
 
 
 def test_characteristic_polynomial(params: VehicleParams) -> None:
-    # model.md §5 normalisation: X̄(s) of (21) with leading coefficient m v J_z = 5e5.
+    # docs/model.md §5 normalisation: X̄(s) of (21) with leading coefficient m v J_z = 5e5.
     np.testing.assert_allclose(analysis.characteristic_polynomial(params),
                                [5.0000e5, 6.1089e6, 8.4796e8], rtol=RTOL)
 
@@ -80,7 +82,7 @@ def test_transfer_functions_are_eqs_17_to_21(params: VehicleParams, tfs: dict) -
     num_omega_d = np.array([mv * c.M_d, c.A_alpha * c.M_d - c.A_d * Ma])  # (18)
     num_omega_G = np.array([Ma])  # (18)
     N_yd = np.array([c.A_d * J, c.A_omega * c.M_d - c.A_d * c.M_omega,
-                     c.A_alpha * c.M_d - c.A_d * Ma])  # model.md §3.4
+                     c.A_alpha * c.M_d - c.A_d * Ma])  # docs/model.md §3.4
     expected = {
         "rudder->alpha": (num_alpha_d, X),
         "weight->alpha": (num_alpha_G, X),
@@ -137,7 +139,7 @@ def test_relay_bound(params: VehicleParams) -> None:
 
 
 def test_relay_bound_reaches_alpha_s_exactly(params: VehicleParams, tfs: dict) -> None:
-    """At the bound, a 2Δk reversal from α_0 − k_kα Δk peaks at α_S (model.md §3.8)."""
+    """At the bound, a 2Δk reversal from α_0 − k_kα Δk peaks at α_S (docs/model.md §3.8)."""
     dk = analysis.relay_bound(params)
     info = analysis.alpha_step_info(params)
     alpha_0, _ = dynamics.trim(params)
@@ -229,7 +231,7 @@ def test_ramp_offset(params: VehicleParams, tfs: dict) -> None:
     assert offset == pytest.approx(0.187, rel=RTOL)
     assert math.isinf(analysis.ramp_offset(params, 0.0))
     # The corrected (27) is the exact final value of the closed loop under G(s) = −k_G/s²:
-    # y_ss = lim s·y(s) = −k_G · lim T_G(s)/s, T_G = P_yG / (1 + G_c P_yd) (model.md §3.4).
+    # y_ss = lim s·y(s) = −k_G · lim T_G(s)/s, T_G = P_yG / (1 + G_c P_yd) (docs/model.md §3.4).
     s = control.tf("s")
     loop = analysis.pid_controller() * tfs["rudder->altitude"]
     T_over_s = control.minreal(tfs["weight->altitude"] * control.feedback(1, loop) / s,
@@ -240,8 +242,8 @@ def test_ramp_offset(params: VehicleParams, tfs: dict) -> None:
 
 def test_open_loop_rise(params: VehicleParams) -> None:
     assert analysis.open_loop_rise(params) == pytest.approx(0.45, rel=RTOL)
-    assert analysis.open_loop_rise(params, analysis.BOOSTER_WEIGHT_RATE) == pytest.approx(
-        12.0, rel=0.05)  # model.md: "about 12 m"
+    assert analysis.open_loop_rise(params, BOOSTER_WEIGHT_RATE) == pytest.approx(
+        12.0, rel=0.05)  # docs/model.md: "about 12 m"
 
 
 # --- agreement with the environment's discrete-time step ----------------------------------------
@@ -301,7 +303,7 @@ def test_transfer_functions_match_plant_step(params: VehicleParams, tfs: dict) -
     A_d, B_d = _fd_discrete_model(params, dt, "auto")
     C = analysis.linear_model(params, servo=True).C
     env = control.ss(A_d, B_d, C, np.zeros((C.shape[0], 2)), dt)
-    servo = control.tf([1.0], [params.servo_time_constant, 1.0])  # model.md §6
+    servo = control.tf([1.0], [params.servo_time_constant, 1.0])  # docs/model.md §6
     omegas = np.array([0.05, 0.5, 2.0, 10.0, 40.0, 100.0])  # rad/s, below π/dt = 157
     z = np.exp(1j * omegas * dt)
     for key, g in tfs.items():

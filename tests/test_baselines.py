@@ -1,7 +1,7 @@
-"""Closed-loop tests of the classical baselines (issue 4): the paper's sign-switching PID (29)-(30),
+"""Closed-loop tests of the classical baselines: the paper's sign-switching PID (29)-(30),
 PID (28), PI (Section 3's negative result) and trim hold, on ``gym.make("SupercavDepth-v0")``.
 
-Figures checked against model.md §5; thresholds of "holding depth" measured on seeds 0..99 (they
+Figures checked against docs/model.md §5; thresholds of "holding depth" measured on seeds 0..99 (they
 are disjoint from the tuner's training and test seeds) and set with a margin, see `HOLD`.
 Run with ``-s`` to see the measured figures printed.
 """
@@ -16,16 +16,14 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import supercav_env  # noqa: F401
+from supercav_env import ENV_ID
 from baselines import (
     PI, PID, NominalModel, RelayAmplitudeWarning, SignSwitchingPID, TrimHold,
-    relay_amplitude_bound, rudder_alpha_step,
 )
 from baselines import golden
 from baselines.rollout import run_episodes, simulate
 from supercav_env.params import VehicleParams
 
-ENV_ID = "SupercavDepth-v0"
 DEG = math.pi / 180.0
 N_EPISODES = 100
 
@@ -106,7 +104,7 @@ def test_pi_fails_to_hold_depth(env):
 
 
 def test_trim_hold_drifts_upward():
-    """model.md §5: rudder frozen at d_0 from trim, the vehicle rises 0.45 m in 4 s."""
+    """docs/model.md §5: rudder frozen at d_0 from trim, the vehicle rises 0.45 m in 4 s."""
     rollout = run_episodes(TrimHold.from_env(make_env()), [0], make_env,
                            options={"state": {}})
     assert np.all(rollout.action == 0.0)
@@ -133,7 +131,7 @@ def relay_from_trim(make, delta_k_deg: float):
 
 @pytest.mark.parametrize("delta_k_deg, expected_deg, rel", [(1.0, 0.91, 0.01), (0.5, 0.72, 0.10)])
 def test_relay_240ms_alpha_peak(paper_sampling, delta_k_deg, expected_deg, rel):
-    """model.md §5: Δk = 1.0° keeps max|α| ≈ 0.91° (about 1 %), Δk = 0.5° ≈ 0.72° (±10 %)."""
+    """docs/model.md §5: Δk = 1.0° keeps max|α| ≈ 0.91° (about 1 %), Δk = 0.5° ≈ 0.72° (±10 %)."""
     r = relay_from_trim(paper_sampling, delta_k_deg)
     peak = math.degrees(np.nanmax(r.alpha_peak))
     print(f"\nrelay 240 ms, delta_k {delta_k_deg} deg: max|alpha| {peak:.4f} deg")
@@ -142,7 +140,7 @@ def test_relay_240ms_alpha_peak(paper_sampling, delta_k_deg, expected_deg, rel):
 
 
 def test_relay_240ms_at_the_bound_crosses_alpha_s(paper_sampling):
-    """model.md §5: Δk = 2.98° (just above the bound (30)) diverges past α_S at 240 ms."""
+    """docs/model.md §5: Δk = 2.98° (just above the bound (30)) diverges past α_S at 240 ms."""
     r = relay_from_trim(paper_sampling, 2.98)
     alpha_s = VehicleParams().alpha_limit
     first = int(np.argmax(r.alpha_peak[:, 0] > alpha_s))
@@ -150,15 +148,6 @@ def test_relay_240ms_at_the_bound_crosses_alpha_s(paper_sampling):
           f"end {r.termination[0]} after {r.length[0]} steps")
     assert np.nanmax(r.alpha_peak) > alpha_s
     assert r.termination[0] in ("broach", "depth_limit")  # diverged before 4 s
-
-
-def test_relay_bound_30():
-    """model.md §5: k_kα = 0.1439, φ = 62.5 %, Δk bound (30) 2.975°."""
-    params = VehicleParams()
-    step = rudder_alpha_step(params)
-    assert step.static_gain == pytest.approx(0.1439, rel=1e-3)
-    assert step.overshoot == pytest.approx(0.625, abs=0.002)
-    assert math.degrees(relay_amplitude_bound(params)) == pytest.approx(2.975, rel=1e-3)
 
 
 def test_relay_amplitude_checked_against_bound(env):

@@ -1,4 +1,4 @@
-"""The physics core against model.md §4-5 and against independent integrators."""
+"""The physics core against docs/model.md §4-5 and against independent integrators."""
 
 from __future__ import annotations
 
@@ -299,7 +299,7 @@ def test_a_vehicle_alone_equals_it_in_a_batch_and_held_vehicles_stay(
 
 
 def test_varying_speed_conserves_the_trim_when_thrust_equals_drag() -> None:
-    """model.md §6 speed mode: at trim, with the sustainer's thrust equal to the drag (the
+    """docs/model.md §6 speed mode: at trim, with the sustainer's thrust equal to the drag (the
     default) and no weight change, nothing moves: v̇ = (T − D)/m − g sin 0 = 0."""
     p = VehicleParams(speed_model="varying", weight_ramp=((math.inf, 0.0),))
     assert p.thrust == ((math.inf, pytest.approx(5185.0, rel=1e-3)),)  # ½ρ A_b C_D v²

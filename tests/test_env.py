@@ -100,7 +100,7 @@ def test_random_start_is_perturbed_within_the_documented_ranges(trim_point) -> N
 
 
 def test_open_loop_from_trim_rises_045_m_in_4_s() -> None:
-    """model.md §5: rudder frozen at d_0 (action 0) for 4 s rises 0.45 m with k_G = 4.224 N/s."""
+    """docs/model.md §5: rudder frozen at d_0 (action 0) for 4 s rises 0.45 m with k_G = 4.224 N/s."""
     env = gym.make("SupercavDepth-v0")
     out = run(env, [0.0] * 1000, options={"state": {}})
     info = out[-1][4]
@@ -161,7 +161,7 @@ def test_out_of_range_actions_are_clipped_and_scalars_accepted() -> None:
     ({"control_period": math.nan}, ValueError, "control_period"),
     ({"episode_time": -4.0}, ValueError, "episode_time must be a finite number > 0"),
     ({"target_depth": math.inf}, ValueError, "target_depth"),
-    ({"scenario": "ocean"}, ValueError, r"scenario must be one of \('cruise', 'paper'\)"),
+    ({"scenario": "ocean"}, ValueError, r"scenario must be one of \('nominal', 'booster', 'paper'\)"),
     ({"observation_noise": -0.1}, ValueError, "observation_noise must be finite and >= 0"),
     ({"terminate_on_alpha_limit": "yes"}, TypeError, "terminate_on_alpha_limit must be a bool"),
     ({"params": {"mass": 1.0}}, TypeError, "params must be a VehicleParams"),

@@ -1,4 +1,4 @@
-"""Closed-loop and unit tests of the optimal controllers (issue 10): `LQI` (discrete LQR with
+"""Closed-loop and unit tests of the optimal controllers: `LQI` (discrete LQR with
 integral action) and `LinearMPC` (OSQP, |α| ≤ 0.89 α_S), on ``gym.make("SupercavDepth-v0")``.
 
 The 100-episode figures use seeds 0..99 (disjoint from the tuners' training and test seeds) and
@@ -16,13 +16,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import supercav_env  # noqa: F401
+from supercav_env import ENV_ID
 from baselines import LQI, PID, LinearMPC, SignSwitchingPID
 from baselines.lqi import lq_weights
 from baselines.rollout import run_episodes
 from supercav_env import analysis
 
-ENV_ID = "SupercavDepth-v0"
 N_EPISODES = 100
 
 # "Holding depth" on 100 episodes of the default task (start ±0.3 m, ±0.1° about trim, 4 s): every
@@ -124,7 +123,7 @@ def test_lqi_gain_matches_dlqr(env):
 
 def test_lqi_weight_ramp_offset_matches_a_long_episode(env):
     """The integral action leaves a constant depth offset under the weight ramp, the one
-    `weight_ramp_offset` computes from the linear closed loop (model.md §3.5). 40 s: 6.4 times the
+    `weight_ramp_offset` computes from the linear closed loop (docs/model.md §3.5). 40 s: 6.4 times the
     slowest closed-loop time constant (6.25 s, the integral mode)."""
     lqi = LQI.from_env(env)
     tau = -env.unwrapped.control_period / np.log(np.max(np.abs(lqi.closed_loop_poles)))

@@ -1,4 +1,4 @@
-"""VehicleParams: the defaults of model.md §4 and the validation of every field."""
+"""VehicleParams: the defaults of docs/model.md §4 and the validation of every field."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ def test_weight_rates_eqs_23_24(params: VehicleParams) -> None:
     # (24): water ramjet, 1 kg/s of 1800 kg/m³ fuel replaced by 1025 kg/m³ sea water
     assert water_ramjet_weight_rate(1.0, 1800.0, 1025.0, 9.81) == pytest.approx(4.224, rel=1e-3)
     assert params.weight_ramp == ((math.inf, pytest.approx(4.22375, rel=1e-9)),)
-    # (23): the paper's booster, 25 kN at I_sp 220 s, model.md §4: 113.7 N/s
+    # (23): the paper's booster, 25 kN at I_sp 220 s, docs/model.md §4: 113.7 N/s
     assert rocket_weight_rate(25e3, 220.0) == pytest.approx(113.7, rel=1e-3)
 
 
@@ -52,7 +52,7 @@ def test_wrong_types_are_refused() -> None:
 
 
 def test_infeasible_trim_is_refused() -> None:
-    # model.md §4: at 100 m/s α_0 ≈ 2.1° > α_S
+    # docs/model.md §4: at 100 m/s α_0 ≈ 2.1° > α_S
     with pytest.raises(ValueError, match=r"infeasible trim: \|alpha_0\| = 0\.03[0-9]* rad"):
         VehicleParams(speed=100.0)
     with pytest.raises(ValueError, match="infeasible trim"):

@@ -171,7 +171,7 @@ def test_cavity_size_matches_model_md_section_4(params: VehicleParams) -> None:
     r_n, r_max, length = cavity_size(params)
     assert r_n == pytest.approx(9.88e-3, abs=1e-5)
     assert r_max == pytest.approx(0.1177, abs=1e-4)  # R_n sqrt(C_x / sigma) = 117.7 mm
-    assert 6.5 <= length <= 7.05  # model.md: 6.5-7.0 m; Garabedian's formula gives 7.01 m
+    assert 6.5 <= length <= 7.05  # docs/model.md: 6.5-7.0 m; Garabedian's formula gives 7.01 m
     assert r_max > params.body_radius and length > params.length
     x = np.linspace(0.0, length, 1001)
     r = cavity_radius(x, params)

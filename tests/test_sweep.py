@@ -1,4 +1,4 @@
-"""Tests of ``python -m train sweep`` (issue 9, train/sweep.py) and the RLlib example.
+"""Tests of ``python -m train sweep`` (train/sweep.py) and the RLlib example.
 
 Fast (the default run, no Ray needed): argument parsing and its errors, the aggregation's math on
 synthetic per-seed results with known answers, the config a mid-run checkpoint carries (against
@@ -251,8 +251,7 @@ def test_training_env_kwargs_of_the_scenarios():
     assert sweep.training_env_kwargs("paper_sampling") == {"domain_randomization": False,
                                                            "control_period": 0.24}
     booster = sweep.training_env_kwargs("booster")
-    assert set(booster) == {"domain_randomization", "params"} and isinstance(booster["params"],
-                                                                             dict)
+    assert booster == {"domain_randomization": False, "scenario": "booster"}
     yaml.safe_dump(booster)  # plain data: config.yml takes it
     env = gym.make("SupercavDepth-v0", **build_env_kwargs(booster))
     assert env.unwrapped.params != gym.make("SupercavDepth-v0").unwrapped.params

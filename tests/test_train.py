@@ -1,4 +1,4 @@
-"""Tests of the training and benchmarking package (issue 5): metrics on synthetic trajectories with
+"""Tests of the training and benchmarking package: metrics on synthetic trajectories with
 known answers, load_policy for every spec, save → load identity, --resume, evaluate, a benchmark
 smoke test. Fast (tiny runs); the full training runs are marked ``slow``."""
 
@@ -265,7 +265,10 @@ def test_benchmark_smoke(tmp_path, tiny_run):
 
 
 def test_booster_scenario_is_the_papers_ramp():
-    params = SCENARIOS["booster"]["params"]
+    """Each benchmark scenario is a registered id, the booster one with the paper's ramp."""
+    assert SCENARIOS["booster"] == {"scenario": "booster"}
+    assert SCENARIOS["booster"] == gym.spec("SupercavDepthBooster-v0").kwargs
+    params = gym.make("SupercavDepthBooster-v0").unwrapped.params
     assert params.weight_ramp[0] == pytest.approx((0.5, 25e3 / 220.0))
     assert params.weight_ramp[1][0] == math.inf
     assert params.weight_ramp[1][1] == pytest.approx(VehicleParams().weight_ramp[0][1])

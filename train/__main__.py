@@ -1,4 +1,4 @@
-"""Command line: ``python -m train ppo|sac|evaluate|benchmark|sweep ...`` (``--help`` on each)."""
+"""Command line: ``python -m train ppo|sac|evaluate|benchmark|render|sweep ...`` (``--help`` on each)."""
 
 from __future__ import annotations
 
@@ -61,6 +61,10 @@ def _parser() -> argparse.ArgumentParser:
                    help="controllers (default: all classical and the shipped agents)")
     p.add_argument("--scenario", action="append", default=None, choices=list(SCENARIOS))
     p.add_argument("--no-figures", action="store_true")
+
+    from .render import add_arguments as render_arguments
+    p = sub.add_parser("render", help="a PNG strip of frames from one episode of a controller")
+    render_arguments(p)
 
     p = sub.add_parser(
         "sweep", help="(algorithm, seed, scenario) trials on Ray Tune, then the aggregate table",
@@ -149,6 +153,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                   args.scenario, figures=not args.no_figures)
         print(f"benchmark runtime {time.perf_counter() - start:.1f} s")
         return 0
+    if args.command == "render":
+        from .render import run
+        return run(args)
     if args.command == "sweep":
         return _sweep(parser, args)
     raise AssertionError(args.command)

@@ -1,15 +1,22 @@
 """The standard benchmark: every controller on a suite of named scenarios (``python -m train
 benchmark``), as a Markdown table, CSV, JSON and figures.
 
-A scenario is nothing but ``gym.make`` keyword arguments (`SCENARIOS`):
+Each scenario is a registered env id (`supercav_env.SCENARIO_IDS`), so ``gym.make(id)`` gives
+the very env a row was measured on:
 
-==================  ===========================================================================
-nominal             the default task: 20 ms control period, sustainer weight ramp, start ±0.3 m
-randomised          ``domain_randomization=True`` (randomised parameters and start)
-booster             the paper's booster weight ramp (113.6 N/s for 0.5 s, eq. 23, then the
-                    sustainer's) at the default 20 ms control period
-paper_sampling      the paper's 240 ms sampling period (``control_period=0.24``), default vehicle
-==================  ===========================================================================
+==============  =================================  ============================================
+scenario        id                                 what it is
+==============  =================================  ============================================
+nominal         ``SupercavDepth-v0``               the default task: 20 ms control period,
+                                                   sustainer weight ramp, start ±0.3 m
+randomised      ``SupercavDepthRandomized-v0``     ``domain_randomization=True`` (randomised
+                                                   vehicle, start, noise and delay)
+booster         ``SupercavDepthBooster-v0``        the paper's booster weight ramp (113.6 N/s
+                                                   for 0.5 s, eq. 23, then the sustainer's) at
+                                                   the default 20 ms control period
+paper_sampling  ``SupercavDepthPaperSampling-v0``  the paper's 240 ms sampling period
+                                                   (``control_period=0.24``), default vehicle
+==============  =================================  ============================================
 
 Episodes: seeds ``seed .. seed + episodes − 1`` (default 0..99) in every scenario, the same for
 every controller, disjoint from the training envs' seeds (1 000 000 and up, `train.training`), the
@@ -30,25 +37,20 @@ from typing import Any, Sequence
 import gymnasium as gym
 import numpy as np
 
-from supercav_env.env import scenario_params
-from supercav_env.params import VehicleParams
+from supercav_env import ENV_ID, ENV_KWARGS, SCENARIO_IDS
 
-from .evaluation import ENV_ID, METRIC_NAMES, Evaluation, evaluate
-from .policies import CLASSICAL, SHIPPED, load_policy
+from .evaluation import METRIC_NAMES, Evaluation, evaluate
+from .policies import POLICY_SPECS, load_policy
 
-BENCHMARK_POLICIES = CLASSICAL + ("lqi", "mpc") + SHIPPED
+BENCHMARK_POLICIES = POLICY_SPECS
 """Controllers of the standard benchmark, in table order (``--policy`` replaces this list)."""
 BENCHMARK_EPISODES = 100
 BENCHMARK_SEED = 0
 
 
 def standard_scenarios() -> dict[str, dict[str, Any]]:
-    """Scenario name → ``gym.make`` kwargs (see the module docstring)."""
-    booster_params, _ = scenario_params("paper", VehicleParams())  # booster + sustainer ramp
-    scenarios: dict[str, dict[str, Any]] = {"nominal": {}, "randomised": {"domain_randomization": True}}
-    scenarios["booster"] = {"params": booster_params}
-    scenarios["paper_sampling"] = {"control_period": 0.24}
-    return scenarios
+    """Scenario name → the keyword arguments its registered id gives ``gym.make``."""
+    return {name: dict(ENV_KWARGS[env_id]) for name, env_id in SCENARIO_IDS.items()}
 
 
 SCENARIOS = standard_scenarios()

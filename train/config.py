@@ -25,10 +25,20 @@ from typing import Any, Callable
 
 import yaml
 
+from supercav_env import ENV_ID
 from supercav_env.params import RewardWeights, StartDistribution, VehicleParams
 
-ENV_ID = "SupercavDepth-v0"
 ALGOS = ("ppo", "sac")
+
+
+def algo_class(algo: str) -> Any:
+    """The stable-baselines3 class of an algorithm name of `ALGOS`."""
+    from stable_baselines3 import PPO, SAC
+
+    classes = {"ppo": PPO, "sac": SAC}
+    if algo not in classes:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    return classes[algo]
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 
 DATACLASS_KWARGS: dict[str, type] = {

@@ -44,8 +44,8 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.rollout import ended_by, lockstep, switches
+from supercav_env import ENV_ID
 
-ENV_ID = "SupercavDepth-v0"
 
 METRIC_NAMES = (
     "rms_depth_error", "final_abs_depth_error", "worst_alpha_ratio", "alpha_limit_rate",

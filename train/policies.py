@@ -33,15 +33,17 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from .config import ALGOS, ENV_ID
+from baselines import CONTROLLERS
+from supercav_env import ENV_ID
+
+from .config import ALGOS, algo_class
 
 AGENTS_DIR = Path(__file__).resolve().parent / "agents"
-CLASSICAL = ("sign_switching_pid", "pid", "pi", "trim_hold")
-OPTIMAL = ("lqi", "mpc")
-"""Optimal-control baselines (`baselines.LQI`, `baselines.LinearMPC`), when baselines has them."""
 SHIPPED = ALGOS
-POLICY_SPECS = CLASSICAL + OPTIMAL + SHIPPED
-"""Named specs; a trained run is ``"ppo=PATH"`` or ``"sac=PATH"``."""
+"""The learned agents shipped in ``train/agents/``."""
+POLICY_SPECS = tuple(CONTROLLERS) + SHIPPED
+"""Every named spec: the registry of `baselines.CONTROLLERS`, then the shipped agents; a trained
+run is ``"ppo=PATH"`` or ``"sac=PATH"``."""
 
 
 class SB3Policy:
@@ -81,11 +83,6 @@ class SB3Policy:
 
     def __repr__(self) -> str:
         return f"SB3Policy({self.name}, {type(self.model).__name__})"
-
-
-def _algo_class(algo: str) -> Any:
-    from stable_baselines3 import PPO, SAC
-    return {"ppo": PPO, "sac": SAC}[algo]
 
 
 def resolve_run(path: str | Path) -> tuple[Path, Path | None]:
@@ -149,7 +146,7 @@ def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Po
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     model_path, norm_path = resolve_run(path)
-    model = _algo_class(algo).load(model_path, device="cpu")
+    model = algo_class(algo).load(model_path, device="cpu")
     normalizer = None
     if norm_path is not None:
         venv = DummyVecEnv([lambda: env if env is not None else gym.make(ENV_ID)])
@@ -184,12 +181,6 @@ def load_policy(spec: str, env: gym.Env | None = None) -> Any:
         policy = load_agent(name, folder, env)
         policy.name = name
         return policy
-    if name in CLASSICAL or name in OPTIMAL:
-        import baselines
-        class_name = {"sign_switching_pid": "SignSwitchingPID", "pid": "PID", "pi": "PI",
-                      "trim_hold": "TrimHold", "lqi": "LQI", "mpc": "LinearMPC"}[name]
-        if not hasattr(baselines, class_name):
-            raise ValueError(f"spec {spec!r}: this version of baselines has no {class_name}")
-        cls = getattr(baselines, class_name)
-        return cls.from_env(env if env is not None else gym.make(ENV_ID))
+    if name in CONTROLLERS:
+        return CONTROLLERS[name].from_env(env if env is not None else gym.make(ENV_ID))
     raise ValueError(f"spec must be one of {POLICY_SPECS} or 'ppo=PATH' / 'sac=PATH', got {spec!r}")

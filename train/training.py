@@ -38,8 +38,10 @@ from typing import Any
 import gymnasium as gym
 import yaml
 
+from supercav_env import ENV_ID
+
 from .config import (
-    ALGOS, ENV_ID, build_env_kwargs, load_hyperparams, parse_hyperparams, plain_env_kwargs,
+    ALGOS, algo_class, build_env_kwargs, load_hyperparams, parse_hyperparams, plain_env_kwargs,
 )
 
 TRAIN_SEED_BASE = 1_000_000
@@ -67,11 +69,6 @@ def versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             out[name] = "not installed"
     return out
-
-
-def _algo_class(algo: str) -> Any:
-    from stable_baselines3 import PPO, SAC
-    return {"ppo": PPO, "sac": SAC}[algo]
 
 
 def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = "dummy") -> Any:
@@ -250,7 +247,7 @@ def train(
                                 **{k: v for k, v in cfg.normalize.items()
                                    if k not in ("norm_reward", "training")})
 
-    cls = _algo_class(algo)
+    cls = algo_class(algo)
     tb_dir = str(run_dir / "tb")
     if resume_path is not None:
         from .policies import resolve_run
