@@ -15,15 +15,11 @@ from __future__ import annotations
 from importlib.metadata import PackageNotFoundError, version
 
 
-from . import _kernel_cache
-
-_kernel_cache.drop_stale()  # before any kernel module is imported (see _kernel_cache)
-
-from .env import SupercavDepthEnv  # noqa: E402
-from .params import VehicleParams  # noqa: E402
-from .registration import ENV_ID, ENV_KWARGS, SCENARIO_IDS, register_envs  # noqa: E402
-from .task import TERMINATION_CAUSES, termination_name  # noqa: E402
-from .vector import SupercavDepthVectorEnv  # noqa: E402
+from .env import SupercavDepthEnv
+from .params import VehicleParams
+from .registration import ENV_ID, ENV_KWARGS, SCENARIO_IDS, register_envs
+from .task import TERMINATION_CAUSES, termination_name
+from .vector import SupercavDepthVectorEnv
 
 try:
     __version__ = version("supercav-env")

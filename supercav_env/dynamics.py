@@ -25,9 +25,8 @@ step is taken in 1 ms sub-steps, each exact in the regime that holds at its star
 A rate-limited servo, a ramp segment ending inside the step or a varying speed take classical
 RK4 with sub-steps of at most 1 ms, the servo and the weight from their exact solutions.
 
-The linear and switched paths run as compiled loops (numba, ``_step_kernel``; ``_physics_one`` is
-the same code for one vehicle, the single env's path), the same expressions in the same order
-for a vehicle alone or in a batch, so a vehicle gets the same bits either way.
+The linear and switched paths run as compiled loops (`supercav_env.kernels.step_physics`), the
+one implementation for a batch of any size, so a vehicle gets the same bits alone or in a batch.
 """
 
 from __future__ import annotations
@@ -37,18 +36,19 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Union
 
-import numba
 import numpy as np
 import scipy.linalg
+
+from .kernels import (  # noqa: F401  (the state layout is this module's public vocabulary too)
+    ALPHA, EQUILIBRIUM, FIRST_SAMPLE, N_STATE, OMEGA, RUDDER, SPEED, STATE_NAMES, THETA, WEIGHT, Y,
+    StepMatrices, step_physics,
+)
 
 if TYPE_CHECKING:  # the functions here read a VehicleParams' fields; params imports this module
     from .params import VehicleParams
 
 ArrayLike = Union[float, np.ndarray]
 
-STATE_NAMES = ("altitude", "theta", "alpha", "omega", "rudder", "weight", "speed")
-Y, THETA, ALPHA, OMEGA, RUDDER, WEIGHT, SPEED = range(len(STATE_NAMES))
-N_STATE = len(STATE_NAMES)
 
 MAX_SUBSTEP = 1e-3
 """s: longest RK4 sub-step, and the spacing of the α samples that decide the regime."""
@@ -248,13 +248,6 @@ def _impose_structure(E: np.ndarray) -> None:
     E[..., outside] = 0.0
 
 
-_EQUILIBRIUM = (6, 7)
-"""Columns of the period map P that give α* and ω* (``_steady_state``)."""
-_FIRST_SAMPLE = 8
-"""Column of P of the first α sample."""
-_SAMPLE_BLOCK = 5
-"""α samples per pass over the vehicles in ``_linear_map`` (5 and 10 run alike, 4 and 20 slower:
-the loop over a block is unrolled)."""
 
 
 def _steady_state(M: np.ndarray, params: VehicleParams) -> np.ndarray:
@@ -278,13 +271,12 @@ def _steady_state(M: np.ndarray, params: VehicleParams) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=64)
-def _step_matrices(params: VehicleParams, control_period: float
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def step_matrices(params: VehicleParams, control_period: float) -> StepMatrices:
     """Matrices of one period for a configuration, all acting on rows z (N, 8) from the right.
 
     P (8, 8 + n_sub): z ↦ the state [y, θ, α, ω, k, G] one period later (columns 0-5), the
-    steady α* and ω* of the step's weight and command (columns 6-7, ``_EQUILIBRIUM``) and α at
-    each of the n_sub sub-step ends (the rest, from ``_FIRST_SAMPLE``), in the linear regime;
+    steady α* and ω* of the step's weight and command (columns 6-7, ``EQUILIBRIUM``) and α at
+    each of the n_sub sub-step ends (the rest, from ``FIRST_SAMPLE``), in the linear regime;
     E_s_pow (n_sub + 1, 8, 8): j sub-steps in the linear regime (E_s_pow[1] is one);
     E_b (8, 8): one sub-step in the fins-lost regime.
     All hold exact zeros where the model's structure has them (``_impose_structure``; expm
@@ -312,259 +304,14 @@ def _step_matrices(params: VehicleParams, control_period: float
     _impose_structure(E_fullT)
     alpha_samples = np.array([E[:, ALPHA] for E in powers[1:]]).T  # α at each sub-step end
     P = np.ascontiguousarray(np.hstack([E_fullT[:, :6], _steady_state(M, params), alpha_samples]))
-    out = (P, powers, E_bT)
+    out = StepMatrices(P, powers, E_bT)
     for m in out:
         m.setflags(write=False)
     return out
 
 
-# --- compiled kernels of the linear and switched paths (numba; one implementation for the single
-# env, the vector env and Plant.step) -------------------------------------------------------------
-@numba.njit(cache=True, inline="always")
-def _dot6(al: float, om: float, k: float, g: float, kc: float, kg: float, p2: float, p3: float,
-          p4: float, p5: float, p6: float, p7: float) -> float:
-    """An output that depends on [α, ω, k, G, k_c, k_G] (α and ω), the terms in this order in
-    every kernel."""
-    return al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7
-
-
-@numba.njit(cache=True, inline="always")
-def _dot7(th: float, al: float, om: float, k: float, g: float, kc: float, kg: float,
-          p1: float, p2: float, p3: float, p4: float, p5: float, p6: float, p7: float) -> float:
-    """The pitch output: all inputs but the altitude."""
-    return th * p1 + al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7
-
-
-@numba.njit(cache=True, inline="always")
-def _dot8(y: float, th: float, al: float, om: float, k: float, g: float, kc: float, kg: float,
-          p0: float, p1: float, p2: float, p3: float, p4: float, p5: float, p6: float,
-          p7: float) -> float:
-    """The altitude output: all eight inputs (``_STATE_INPUTS``)."""
-    return y * p0 + th * p1 + al * p2 + om * p3 + k * p4 + g * p5 + kc * p6 + kg * p7
-
-
-@numba.njit(cache=True, inline="always")
-def _deviations(al: float, om: float, k: float, g: float, kc: float, P: np.ndarray
-                ) -> tuple[float, float, float, float]:
-    """(α*, α − α*, ω − ω*, k − k_c): the steady state of the step's weight and command
-    (P's columns ``_EQUILIBRIUM``) and the deviations from it that the α samples take."""
-    a_eq = g * P[5, _EQUILIBRIUM[0]] + kc * P[6, _EQUILIBRIUM[0]]
-    w_eq = g * P[5, _EQUILIBRIUM[1]] + kc * P[6, _EQUILIBRIUM[1]]
-    return a_eq, al - a_eq, om - w_eq, k - kc
-
-
-@numba.njit(cache=True, inline="always")
-def _alpha_sample(a_eq: float, da: float, dw: float, dk: float, kg: float, q2: float,
-                  q3: float, q4: float, q7: float) -> float:
-    """α at a sub-step end: α* plus the deviations' part and the ramp's (P's column of that
-    sample, rows α, ω, k, k_G), the terms in this order in every kernel."""
-    return a_eq + (da * q2 + dw * q3 + dk * q4 + kg * q7)
-
-
-@numba.njit(cache=True, inline="always")
-def _state_row(z: np.ndarray, E: np.ndarray, out: np.ndarray) -> None:
-    """out[:6] = the state part of z @ E for z (8,) and a map E (8, ≥ 6) of the model's
-    structure (``_impose_structure``): each output over the inputs it depends on only, by the
-    helpers of the batched period map (``_linear_map``), so a vehicle gets the same bits alone
-    or in a batch."""
-    out[0] = _dot8(z[0], z[1], z[2], z[3], z[4], z[5], z[6], z[7], E[0, 0], E[1, 0], E[2, 0],
-                   E[3, 0], E[4, 0], E[5, 0], E[6, 0], E[7, 0])
-    out[1] = _dot7(z[1], z[2], z[3], z[4], z[5], z[6], z[7], E[1, 1], E[2, 1], E[3, 1], E[4, 1],
-                   E[5, 1], E[6, 1], E[7, 1])
-    for j in range(2, 4):
-        out[j] = _dot6(z[2], z[3], z[4], z[5], z[6], z[7], E[2, j], E[3, j], E[4, j], E[5, j],
-                       E[6, j], E[7, j])
-    out[4] = z[4] * E[4, 4] + z[6] * E[6, 4]
-    out[5] = z[5] * E[5, 5] + z[7] * E[7, 5]
-
-
-@numba.njit(cache=True, inline="always")
-def _row_times(z: np.ndarray, E: np.ndarray, out: np.ndarray) -> None:
-    """out = z @ E for z (8,) and a sub-step map E (8, 8) of the model's structure: the state
-    by ``_state_row``, the command and the ramp rate carried over."""
-    _state_row(z, E, out)
-    out[6] = z[6] * E[6, 6]
-    out[7] = z[7] * E[7, 7]
-
-
-@numba.njit(cache=True)
-def _switched_substeps(z: np.ndarray, E_s: np.ndarray, E_b: np.ndarray, n_sub: int,
-                       limit: float, work: np.ndarray) -> float:
-    """One period of the switched path for one vehicle: z (8,) is advanced in place through
-    n_sub sub-steps, each exact in the regime of eq. (12) that holds at its start; a sub-step in
-    which |α| crosses α_S blends the two regimes' maps by the fraction of it spent in each (the
-    crossing located by linear interpolation of |α|). Returns the largest |α| seen."""
-    peak = abs(z[ALPHA])
-    zs, zo = work[0], work[1]
-    for _ in range(n_sub):
-        a0 = abs(z[ALPHA])
-        beyond = a0 > limit
-        _row_times(z, E_b if beyond else E_s, zs)
-        a1 = abs(zs[ALPHA])
-        if beyond != (a1 > limit):
-            stay = min(max((limit - a0) / (a1 - a0), 0.0), 1.0)
-            _row_times(z, E_s if beyond else E_b, zo)
-            for j in range(8):
-                zs[j] = stay * zs[j] + (1.0 - stay) * zo[j]
-        for j in range(8):
-            z[j] = zs[j]
-        peak = max(peak, abs(z[ALPHA]))
-    return peak
-
-
-@numba.njit(cache=True, inline="always")
-def _first_exit(al: float, om: float, k: float, g: float, kc: float, kg: float, PT: np.ndarray,
-                limit: float) -> tuple[int, float]:
-    """(the first sub-step whose end leaves ±α_S, n_sub if none; the largest |α| before it,
-    the step's start included). A vehicle already beyond α_S leaves at sub-step 0."""
-    n_sub = PT.shape[1] - _FIRST_SAMPLE
-    p = abs(al)
-    if p > limit:
-        return 0, p
-    a_eq, da, dw, dk = _deviations(al, om, k, g, kc, PT)
-    for s in range(n_sub):
-        j = _FIRST_SAMPLE + s
-        a = abs(_alpha_sample(a_eq, da, dw, dk, kg, PT[2, j], PT[3, j], PT[4, j], PT[7, j]))
-        if a > limit:
-            return s, p
-        p = np.fmax(p, a)
-    return n_sub, p
-
-
-@numba.njit(cache=True)
-def _linear_map(y: np.ndarray, th: np.ndarray, al: np.ndarray, om: np.ndarray, k: np.ndarray,
-                g: np.ndarray, kc: np.ndarray, kg: np.ndarray, P: np.ndarray, ny: np.ndarray,
-                nth: np.ndarray, nal: np.ndarray, nom: np.ndarray, nk: np.ndarray,
-                ng: np.ndarray, peak: np.ndarray) -> None:
-    """The exact linear map of one period for every vehicle: the new rows ny..ng (each a column
-    of P, over the inputs it depends on, as ``_state_row``) and the largest |α| of the step's
-    start and 1 ms samples into ``peak`` (each sample from the six inputs it depends on,
-    ``_STATE_INPUTS``). One loop per output, over the vehicles: the compiler vectorises each
-    (kept a function of its own, on plain rows, so that it does). Each α sample is α* plus four
-    deviation terms (``_alpha_sample``)."""
-    n = y.shape[0]
-    for i in range(n):
-        ny[i] = _dot8(y[i], th[i], al[i], om[i], k[i], g[i], kc[i], kg[i], P[0, 0], P[1, 0],
-                      P[2, 0], P[3, 0], P[4, 0], P[5, 0], P[6, 0], P[7, 0])
-    for i in range(n):
-        nth[i] = _dot7(th[i], al[i], om[i], k[i], g[i], kc[i], kg[i], P[1, 1], P[2, 1],
-                       P[3, 1], P[4, 1], P[5, 1], P[6, 1], P[7, 1])
-    for j in range(2, 4):
-        out = nal if j == 2 else nom
-        p2, p3, p4, p5, p6, p7 = P[2, j], P[3, j], P[4, j], P[5, j], P[6, j], P[7, j]
-        for i in range(n):
-            out[i] = _dot6(al[i], om[i], k[i], g[i], kc[i], kg[i], p2, p3, p4, p5, p6, p7)
-    for i in range(n):
-        nk[i] = k[i] * P[4, 4] + kc[i] * P[6, 4]
-    for i in range(n):
-        ng[i] = g[i] * P[5, 5] + kg[i] * P[7, 5]
-    a_eq, da, dw, dk = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    for i in range(n):
-        a_eq[i], da[i], dw[i], dk[i] = _deviations(al[i], om[i], k[i], g[i], kc[i], P)
-        peak[i] = abs(al[i])
-    # The α samples, _SAMPLE_BLOCK columns of P at a time (their coefficients in a small array,
-    # every vehicle's running peak in a register): the form the compiler vectorises best over the
-    # vehicles. max, not np.fmax, here: NaN never reaches it unnoticed (a NaN input makes the new
-    # state NaN, which the task rejects).
-    q = np.empty((_SAMPLE_BLOCK, 4))
-    m = P.shape[1]
-    j = _FIRST_SAMPLE
-    while j < m:
-        b = min(_SAMPLE_BLOCK, m - j)
-        for t in range(b):
-            q[t, 0], q[t, 1], q[t, 2], q[t, 3] = P[2, j + t], P[3, j + t], P[4, j + t], P[7, j + t]
-        if b == _SAMPLE_BLOCK:  # a constant count: the sample loop unrolled
-            _block_peaks(a_eq, da, dw, dk, kg, q, _SAMPLE_BLOCK, peak)
-        else:
-            _block_peaks(a_eq, da, dw, dk, kg, q, b, peak)
-        j += b
-
-
-@numba.njit(cache=True, inline="always")
-def _block_peaks(a_eq: np.ndarray, da: np.ndarray, dw: np.ndarray, dk: np.ndarray,
-                 kg: np.ndarray, q: np.ndarray, b: int, peak: np.ndarray) -> None:
-    """peak = max(peak, |α|) over the b samples whose coefficients are q[:b] (rows: α, ω, k,
-    k_G of their columns of P), for every vehicle."""
-    for i in range(peak.shape[0]):
-        x0, x2, x3, x4, x7 = a_eq[i], da[i], dw[i], dk[i], kg[i]
-        p = peak[i]
-        for t in range(b):
-            p = max(p, abs(_alpha_sample(x0, x2, x3, x4, x7, q[t, 0], q[t, 1], q[t, 2], q[t, 3])))
-        peak[i] = p
-
-
-@numba.njit(cache=True)
-def _step_kernel(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: np.ndarray,
-                 E_s_pow: np.ndarray, E_b: np.ndarray, limit: float, mode: int, hold: np.ndarray,
-                 new: np.ndarray, peak: np.ndarray) -> None:
-    """Advance each vehicle (column of ``state``) one period into ``new``; its peak |α| into
-    ``peak``. mode 0: the exact linear map only; 1: the linear map, then the switched path where
-    a 1 ms α sample left ±α_S; 2: the switched path for every vehicle. ``hold`` (N,) or empty:
-    vehicles left as they are (peak = |α|).
-
-    Each element is summed in the same order whatever N is (a vehicle alone and in a batch get
-    the same bits). The switched path starts at the first sub-step whose end leaves ±α_S: the
-    sub-steps before it are linear, taken at once by E_s_pow."""
-    n = state.shape[1]
-    n_sub = PT.shape[1] - _FIRST_SAMPLE
-    al = state[ALPHA]
-    if mode != 2:
-        _linear_map(state[0], state[1], al, state[3], state[4], state[5], command, rate, PT,
-                    new[0], new[1], new[2], new[3], new[4], new[5], peak)
-    z = np.empty(8)
-    work = np.empty((2, 8))
-    held = hold.shape[0] > 0
-    for i in range(n):
-        new[6, i] = state[6, i]
-        if held and hold[i]:
-            for r in range(7):
-                new[r, i] = state[r, i]
-            peak[i] = abs(al[i])
-        elif mode == 2 or (mode == 1 and peak[i] > limit):
-            first, p = (0, abs(al[i])) if mode == 2 else _first_exit(
-                al[i], state[3, i], state[4, i], state[5, i], command[i], rate[i], PT, limit)
-            for r in range(6):
-                z[r] = state[r, i]
-            z[6], z[7] = command[i], rate[i]
-            peak[i] = max(p, _switched_from(z, E_s_pow, E_b, first, n_sub, limit, work))
-            for r in range(6):
-                new[r, i] = z[r]
-
-
-@numba.njit(cache=True)
-def _switched_from(z: np.ndarray, E_s_pow: np.ndarray, E_b: np.ndarray, first: int, n_sub: int,
-                   limit: float, work: np.ndarray) -> float:
-    """z (8,) through the linear sub-steps before ``first`` at once, then the switched path
-    for the remaining n_sub − first; z is updated in place. Returns the peak |α| of the
-    switched part (from the start of sub-step ``first``)."""
-    if first > 0:
-        _row_times(z, E_s_pow[first], work[0])
-        for j in range(8):
-            z[j] = work[0, j]
-    return _switched_substeps(z, E_s_pow[1], E_b, n_sub - first, limit, work)
-
-
-@numba.njit(cache=True)
-def _physics_one(w: np.ndarray, command: float, rate: float, PT: np.ndarray,
-                 E_s_pow: np.ndarray, E_b: np.ndarray, limit: float) -> float:
-    """``_step_kernel`` (mode 1) for one vehicle whose state is w[0:7], updated in place; the
-    same expressions in the same order, so the same bits. Returns the peak |α|."""
-    n_sub = PT.shape[1] - _FIRST_SAMPLE
-    z = np.array([w[0], w[1], w[2], w[3], w[4], w[5], command, rate])
-    # the peak of the same α samples as _linear_map's (max and fmax agree off NaN, which the
-    # task rejects), and where the switched path starts if it must
-    first, peak = _first_exit(z[2], z[3], z[4], z[5], command, rate, PT, limit)
-    if first < n_sub:
-        peak = max(peak, _switched_from(z, E_s_pow, E_b, first, n_sub, limit, np.empty((2, 8))))
-        for r in range(6):
-            w[r] = z[r]
-    else:
-        _state_row(z, PT, w)  # PT's first six columns: the period map, into w[:6]
-    return peak
-
-
 _NO_HOLD = np.zeros(0, dtype=np.bool_)
-_KERNEL_MODES = {"exact": 0, "auto": 1, "switched": 2}  # Plant.step method → _step_kernel mode
+_KERNEL_MODES = {"exact": 0, "auto": 1, "switched": 2}  # Plant.step method → step_physics mode
 
 
 class Plant:
@@ -580,11 +327,12 @@ class Plant:
         self.params = params
         self.control_period = float(control_period)
         self.coefficients = coefficients(params)
-        self._exact_ok = params.servo == "lag" and params.speed_model == "constant"
+        self.exact = params.servo == "lag" and params.speed_model == "constant"
+        """Whether the exact and switched paths apply (first-order servo, constant speed)."""
         # The exact and switched paths' matrices; a rate-limited servo or a varying speed takes
         # RK4 only and needs none (nor a steady state of the linear regime, ``_steady_state``).
-        self._PT, self._E_s_pow, self._E_b = (
-            _step_matrices(params, self.control_period) if self._exact_ok else (None, None, None))
+        self.matrices: StepMatrices | None = (
+            step_matrices(params, self.control_period) if self.exact else None)
         self.ramp = weight_ramp(params)
         self.thrust = WeightRamp(params.thrust)  # piecewise-constant T(t): its ``rate`` is T
         self._n_rk4 = max(1, math.ceil(self.control_period / MAX_SUBSTEP - 1e-9))
@@ -639,7 +387,7 @@ class Plant:
         if method not in ("auto", "exact", "switched", "rk4"):
             raise ValueError(f"method must be 'auto', 'exact', 'switched' or 'rk4', got {method!r}")
         time = np.broadcast_to(time, command.shape)
-        if method == "rk4" or not self._exact_ok:
+        if method == "rk4" or not self.exact:
             new, peak = self._rk4(state, command, time)
             if hold is not None and hold.any():
                 new[:, hold], peak[hold] = state[:, hold], np.abs(state[ALPHA, hold])
@@ -655,9 +403,8 @@ class Plant:
         new = np.empty_like(state)
         peak = np.empty(command.shape)
         mode = _KERNEL_MODES[method]
-        _step_kernel(state, np.ascontiguousarray(command, dtype=float), rate, self._PT,
-                     self._E_s_pow, self._E_b, self.params.alpha_limit, mode,
-                     _NO_HOLD if hold is None else hold, new, peak)
+        step_physics(state, np.ascontiguousarray(command, dtype=float), rate, *self.matrices,
+                     self.params.alpha_limit, mode, _NO_HOLD if hold is None else hold, new, peak)
         if rk is not None and rk.any():
             idx = np.flatnonzero(rk)
             new[:, idx], peak[idx] = self._rk4(state[:, idx], command[idx], time[idx])

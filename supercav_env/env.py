@@ -18,13 +18,17 @@ from .params import (
     CONTROL_PERIOD, RandomizationRanges, RewardWeights, StartDistribution, VehicleParams,
     scenario_params,
 )
-from .task import (
-    COMPUTED_INFOS, OBSERVATION_NAMES, WORK_SIZE, Task, step_one_kernel, steps_for,
-)
-
-_INTEGRAL, _PREV_ACTION, _STEPS, _TARGET = range(N_STATE, WORK_SIZE)  # work-vector slots
+from . import kernels
+from .task import N_INFO_ROWS, OBSERVATION_NAMES, Task, steps_for
 
 STATE_OPTION_KEYS = ("depth", "theta", "alpha", "omega", "rudder")
+
+# Rows of the single env's work column, flags and codes (`kernels.step_one`).
+_INTEGRAL, _PREV_ACTION, _STEPS, _TARGET = (
+    kernels.ONE_INTEGRAL, kernels.ONE_PREV_ACTION, kernels.ONE_STEPS, kernels.ONE_TARGET)
+_RATE, _ACTION, _REWARD, _INFO = (
+    kernels.ONE_RATE, kernels.ONE_ACTION, kernels.ONE_REWARD, kernels.ONE_INFO)
+_TRUNCATED, _CAUSE = kernels.ONE_TRUNCATED, kernels.ONE_CAUSE
 
 
 def _target_schedule(value: Any) -> tuple[tuple[float, float], ...] | None:
@@ -294,11 +298,36 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         self._nominal_plant = self.plant
         self._noise = self.observation_noise  # this episode's noise std (scaled units)
         self._delayed: deque[np.ndarray] = deque(maxlen=1)  # observations not yet seen
-        # A batch of one for the physics core and the task kernel: (N_STATE, 1) state in
-        # dynamics.STATE_NAMES order, and (1,) arrays updated in place by Task.step.
-        # The work vector of task.step_one_kernel: [y, θ, α, ω, k, G, v, ∫(h − h_c) dt,
-        # previous action, steps, target] (SI units); None before the first reset.
-        self._w: np.ndarray | None = None
+        # A batch of one for the compiled core (`kernels.step_one`), as the vector env holds
+        # N: one work column (rows kernels.ONE_*) whose views are the (N_STATE, 1) state in
+        # dynamics.STATE_NAMES order and the (1,) arrays the kernels update in place.
+        self._work = np.zeros((kernels.one_work_rows(N_INFO_ROWS), 1))
+        self._flags = np.zeros((3, 1), dtype=np.bool_)
+        self._codes = np.zeros((3, 1), dtype=np.int64)
+        self._started = False  # reset() called: the work column holds a state
+
+    # The work column's rows as the kernels' arrays: views made on each use, so that a copy of
+    # the env (copy.deepcopy, pickle) has views of its own column.
+    @property
+    def _state(self) -> np.ndarray | None:
+        """(N_STATE, 1) state in dynamics.STATE_NAMES order, SI; None before the first reset."""
+        return self._work[:N_STATE] if self._started else None
+
+    @property
+    def _integral(self) -> np.ndarray:
+        return self._work[_INTEGRAL]  # (1,) ∫(h − h_c) dt, m·s
+
+    @property
+    def _prev_action(self) -> np.ndarray:
+        return self._work[_PREV_ACTION]  # (1,)
+
+    @property
+    def _steps(self) -> np.ndarray:
+        return self._work[_STEPS]  # (1,) steps so far, float64 as the kernels count
+
+    @property
+    def _target_now(self) -> np.ndarray:
+        return self._work[_TARGET]  # (1,) the target depth now, m
 
     # --- helpers --------------------------------------------------------------------------------
     def decode_observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
@@ -308,21 +337,20 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     @property
     def state(self) -> np.ndarray:
         """Copy of the physical state as a (7,) array in the order of `dynamics.STATE_NAMES`."""
-        if self._w is None:
+        if self._state is None:
             raise RuntimeError("call reset() before reading the state")
-        return self._w[:N_STATE].copy()
+        return self._state[:, 0].copy()
 
     @property
     def time(self) -> float:
         """Time since launch, s."""
-        return int(self._w[_STEPS]) * self.control_period if self._w is not None else 0.0
+        return int(self._steps[0]) * self.control_period if self._state is not None else 0.0
 
     def _observation(self, obs: np.ndarray | None = None) -> np.ndarray:
         """The observation the agent sees: ``obs`` (N=1 row of the task's, default the current
         state's) with this episode's noise and delay."""
         if obs is None:  # Task.observe raises on a non-finite state, never clips it away
-            w = self._w
-            obs = self.task.observe(w[:N_STATE, None], w[_INTEGRAL], w[_TARGET])[0]
+            obs = self.task.observe(self._state, self._integral, self._target_now)[0]
         if self._noise:
             obs = obs + self._noise * self.np_random.standard_normal(obs.shape)
             # np.clip's values, without its Python wrapper (a tenth of the step's time)
@@ -335,7 +363,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _info(self, command: float, alpha_peak: float, termination: int,
               reward_terms: dict[str, float]) -> dict[str, Any]:
-        y, theta, alpha, omega, rudder, weight, speed = self._w[:N_STATE].tolist()
+        y, theta, alpha, omega, rudder, weight, speed = self._state[:, 0].tolist()
         return {
             "depth": -y,
             "depth_error": -y - self._target,
@@ -367,13 +395,12 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
                                       start.omega * r.start)
             trim = tuple(float(x) for x in dynamics.trim(self.true_params))
         s = start_state(self.task, start, self.np_random, options, trim)
-        w = np.zeros(WORK_SIZE)
-        w[:N_STATE] = self.plant.initial_state(
-            -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])[:, 0]
-        self._target = self.target_depth
-        w[_TARGET] = self._target
-        w[_PREV_ACTION] = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
-        self._w = w
+        self._started = True
+        self._state[:] = self.plant.initial_state(
+            -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])
+        self._target = self._target_now[0] = self.target_depth
+        self._integral[0], self._steps[0] = 0.0, 0.0
+        self._prev_action[0] = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
         zero_terms = {"depth": 0.0, "alpha": 0.0, "rudder_rate": 0.0, "termination": 0.0}
         obs = self._observation()
         for _ in range(self._delayed.maxlen - 1):  # a delayed start sees its first state
@@ -386,40 +413,42 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        w = self._w
-        if w is None:
+        if not self._started:
             raise RuntimeError("call reset() before step()")
         a = _action_value(action)
-        task, plant, dt = self.task, self.plant, self.control_period
-        steps = int(w[_STEPS])
+        task, plant, dt, work = self.task, self.plant, self.control_period, self._work
+        steps = int(work[_STEPS, 0])
         time = steps * dt
         if self.target_schedule is not None:
-            self._target = w[_TARGET] = task.target_at_one((steps + 1) * dt)
-        fast = plant._exact_ok
+            self._target = work[_TARGET, 0] = task.target_at_one((steps + 1) * dt)
+        fast = plant.exact
         for end in plant.ramp.finite_ends_list:  # a ramp segment ends inside the step: RK4
             if time < end < time + dt:
                 fast = False
-        obs = np.empty((1, len(OBSERVATION_NAMES)), dtype=np.float32)
-        if fast:
-            (reward, cause, truncated, peak, command, r_depth, r_alpha, r_rate, r_end,
-             finite) = step_one_kernel(w, plant._PT, plant._E_s_pow, plant._E_b, task.consts, a,
-                                       plant.ramp.rate_one(time), obs)
-            if not finite:
-                raise FloatingPointError(f"the physics produced a non-finite state {w[:N_STATE]}")
-        else:  # the batched core on a batch of one
+        if fast:  # the vector env's one-call step on a batch of one, with no autoreset
+            work[_ACTION, 0] = a
+            work[_RATE, 0] = plant.ramp.rate_one(time)
+            obs = np.empty((len(OBSERVATION_NAMES), 1), dtype=np.float32)
+            if kernels.step_one(work, self._flags, self._codes, obs, *plant.matrices,
+                                task.consts) == -2:
+                raise FloatingPointError(
+                    f"the physics produced a non-finite state {work[:N_STATE, 0]}")
+            obs = obs.T
+            cause, truncated = int(self._codes[_CAUSE, 0]), bool(self._flags[_TRUNCATED, 0])
+        else:  # the general path (RK4 across a ramp segment's end, a rate-limited servo, ...)
             act = np.array([a])
             cmd = task.command(act)
-            state, peaks = plant.step(w[:N_STATE, None], cmd, np.array([time]))
-            integral = w[_INTEGRAL:_INTEGRAL + 1].copy()
-            prev, n = w[_PREV_ACTION:_PREV_ACTION + 1].copy(), np.array([steps])
-            obs, rewards, _, truncs, causes, info = task.step(
-                state, peaks, act, cmd, prev, integral, n, w[_TARGET:_TARGET + 1].copy())
-            w[:N_STATE] = state[:, 0]
-            w[_INTEGRAL], w[_PREV_ACTION], w[_STEPS] = integral[0], prev[0], n[0]
-            reward, cause, truncated = float(rewards[0]), int(causes[0]), bool(truncs[0])
-            peak, command = float(peaks[0]), float(cmd[0])
-            r_depth, r_alpha, r_rate, r_end = info[len(COMPUTED_INFOS):, 0].tolist()
-        y, theta, alpha, omega, rudder, weight, speed = w[:N_STATE].tolist()
+            state = work[:N_STATE]
+            state[:], peaks = plant.step(state, cmd, np.array([time]))
+            obs, rewards, _, truncs, causes, work[_INFO:_INFO + N_INFO_ROWS] = task.step(
+                state, peaks, act, cmd, work[_PREV_ACTION], work[_INTEGRAL], work[_STEPS],
+                work[_TARGET])
+            work[_REWARD, 0] = rewards[0]
+            cause, truncated = int(causes[0]), bool(truncs[0])
+        w = work[:, 0].tolist()
+        y, theta, alpha, omega, rudder, weight, speed = w[:N_STATE]
+        reward = w[_REWARD]
+        _, _, peak, command, _, r_depth, r_alpha, r_rate, r_end = w[_INFO:_INFO + N_INFO_ROWS]
         terminated = cause > 0
         info = {
             "depth": -y, "depth_error": -y - self._target, "alpha": alpha, "alpha_peak": peak,
@@ -433,7 +462,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             self._renderer.record(info)
             if self.render_mode == "human":
                 self.render()
-        return self._observation(obs[0]), reward, terminated, bool(truncated), info
+        return self._observation(obs[0]), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
         """The current frame, (400, 600, 3) uint8, for render_mode "rgb_array"; for "human",

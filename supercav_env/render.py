@@ -342,7 +342,8 @@ class SupercavRenderer:
         render_mode: "rgb_array" (``render()`` returns the frame) or "human" (``render()``
             shows it in a pygame window and returns None).
         render_fps: frames per second of the human window (the env's ``metadata``).
-        width, height: frame size, px (at least 300 × 200).
+        width: frame width, px (at least 300).
+        height: frame height, px (at least 200).
     """
 
     RENDER_MODES = ("human", "rgb_array")

@@ -2,23 +2,19 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
-import numba
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .dynamics import (
-    ALPHA, N_STATE, OMEGA, RUDDER, SPEED, THETA, WEIGHT, Y, _step_kernel, weight,
-)
+from .dynamics import ALPHA, N_STATE, RUDDER, Y, weight
 from .env import SupercavDepthEnv, start_state
 from .params import OBSERVATION_BOUND
+from .kernels import draw_starts, step_batch
 from .task import (
-    _C_K0, _C_KAUTH, COMPUTED_INFOS, INFO_ROWS, N_INFO_ROWS, OBSERVATION_NAMES, REWARD_TERMS,
-    STATE_INFOS, _task_kernel,
+    COMPUTED_INFOS, INFO_ROWS, N_INFO_ROWS, OBSERVATION_NAMES, REWARD_TERMS, STATE_INFOS,
 )
 
 _BLOCK = 64  # starts drawn ahead per vehicle (see _start_draws)
@@ -28,74 +24,6 @@ _INFO_LAYOUT = tuple((key, f"_{key}", key in STATE_INFOS,
                      for key in INFO_ROWS)  # (key, its mask's key, from the state?, its row there)
 _TERM_LAYOUT = tuple((key, f"_{key}", len(COMPUTED_INFOS) + j)
                      for j, key in enumerate(REWARD_TERMS))  # (key, mask's key, info row)
-
-
-@numba.njit(cache=True, inline="always")
-def _drawn_start(state: np.ndarray, i: int, u: np.ndarray, start: np.ndarray) -> None:
-    """Vehicle i's fresh start into ``state`` from its three U(−1, 1) draws ``u`` (depth, α, ω),
-    as the single env's ``start_state``; ``start`` is the env's ``_start_consts``."""
-    alpha = start[2] + u[1] * start[3]
-    state[Y, i] = -(start[0] + u[0] * start[1])
-    state[THETA, i], state[ALPHA, i] = alpha, alpha
-    state[OMEGA, i] = u[2] * start[4]
-    state[RUDDER, i], state[WEIGHT, i], state[SPEED, i] = start[5], start[6], start[7]
-
-
-@numba.njit(cache=True)
-def _drawn_starts(state: np.ndarray, rows: np.ndarray, u: np.ndarray, start: np.ndarray) -> None:
-    """``_drawn_start`` for vehicles ``rows``, ``u`` (len(rows), 3) their draws."""
-    for j in range(rows.shape[0]):
-        _drawn_start(state, rows[j], u[j], start)
-
-
-@numba.njit(cache=True)
-def _fast_step(state: np.ndarray, action: np.ndarray, hold: np.ndarray, draws: np.ndarray,
-               cursor: np.ndarray, start: np.ndarray, PT: np.ndarray, E_s_pow: np.ndarray,
-               E_b: np.ndarray, limit: float, rate: np.ndarray, target: np.ndarray,
-               c: np.ndarray, integral: np.ndarray, prev_action: np.ndarray, steps: np.ndarray,
-               new: np.ndarray, peak: np.ndarray, obs: np.ndarray, info: np.ndarray,
-               terminated: np.ndarray, truncated: np.ndarray, cause: np.ndarray,
-               reward: np.ndarray, clipped: np.ndarray, exhausted: np.ndarray) -> int:
-    """One step of the whole batch in the default configuration (``_fast``), in one call: the
-    physics (``dynamics._step_kernel``), the autoresets (``hold``: fresh starts from the
-    drawn-ahead ``draws``, as ``_reset_rows``, written into ``new``; ``state`` is not written)
-    and the task (``task._task_kernel``): the very kernels of the general path.
-
-    ``action`` (N,) is raw (N = obs.shape[1] <= M vehicles: the rest are the idle padding,
-    always held); ``hold`` becomes the episodes that ended. Returns the number of vehicles whose
-    draws ran out, listed first in ``exhausted`` (``_refill`` them), −1 if an action is not
-    finite (nothing done), −2 if the state is not finite."""
-    n, m = obs.shape[1], state.shape[1]
-    command = np.empty(m)
-    k_0, k_auth = c[_C_K0], c[_C_KAUTH]
-    bad = 0
-    for i in range(n):
-        a = float(action[i])
-        bad += 0 if math.isfinite(a) else 1
-        a = min(max(a, -1.0), 1.0)
-        clipped[i] = a
-        command[i] = k_0 + a * k_auth
-    if bad:
-        return -1
-    for i in range(n, m):  # the padding holds its trim rudder
-        clipped[i], command[i] = 0.0, k_0 + 0.0 * k_auth
-    _step_kernel(state, command, rate, PT, E_s_pow, E_b, limit, 1, hold, new, peak)
-    n_out = 0
-    for i in range(n):
-        if hold[i]:  # next-step autoreset: a fresh start (depth, α, ω from U(−1, 1) draws)
-            j = cursor[i]
-            cursor[i] = j + 1
-            if cursor[i] == draws.shape[1]:
-                exhausted[n_out] = i
-                n_out += 1
-            _drawn_start(new, i, draws[i, j], start)
-            integral[i], prev_action[i], steps[i] = 0.0, 0.0, 0.0
-    if not _task_kernel(new, peak, clipped, command, prev_action, integral, steps, target, hold,
-                        c, obs, info, terminated, truncated, cause, reward):
-        return -2
-    for i in range(n):
-        hold[i] = terminated[i] or truncated[i]
-    return n_out  # (the padding stays held)
 
 
 class SupercavDepthVectorEnv(VectorEnv):
@@ -175,17 +103,17 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._target: np.ndarray | float = self.target_depth  # the target now, m
         self._buffer = np.empty((n, _BLOCK, 3))
         self._cursor = np.full(n, _BLOCK)
-        # The default configuration steps in one compiled call (_fast_step): one weight-ramp
+        # The default configuration steps in one compiled call (step_batch): one weight-ramp
         # segment (a constant k_G), the exact linear path, a constant target, no noise.
-        self._fast = (self._envs is None and self.plant._exact_ok and self.plant.ramp.single
+        self._fast = (self._envs is None and self.plant.exact and self.plant.ramp.single
                       and self.task.target_schedule is None and not self.observation_noise)
         self._rate = np.full(m, self.plant.ramp.rates[0])
-        self._clipped, self._peak = np.zeros(m), np.zeros(m)  # scratch of _fast_step
+        self._clipped, self._peak = np.zeros(m), np.zeros(m)  # scratch of step_batch
         self._cause, self._exhausted = np.zeros(m, dtype=np.int64), np.zeros(n, dtype=np.int64)
         d, task = self.start, self.task
         self._start_consts = np.array([
             task.target_depth, d.depth, task.alpha_0, d.alpha, d.omega, task.k_0,
-            float(weight(self.params, 0.0)), self.params.speed])  # for _drawn_start
+            float(weight(self.params, 0.0)), self.params.speed])  # for kernels.draw_starts
 
     # --- internals ------------------------------------------------------------------------------
     def _reset_rows(self, rows: np.ndarray) -> None:
@@ -198,7 +126,7 @@ class SupercavDepthVectorEnv(VectorEnv):
                 -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])
             self._prev_action[rows] = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
         else:  # (len(rows), 3) draws: depth, α, ω, as the single env draws them
-            _drawn_starts(self._state, rows, self._start_draws(rows), self._start_consts)
+            draw_starts(self._state, rows, self._start_draws(rows), self._start_consts)
             self._prev_action[rows] = 0.0  # the trim rudder
         self._integral[rows] = 0.0
         self._steps[rows] = 0
@@ -449,15 +377,14 @@ class SupercavDepthVectorEnv(VectorEnv):
 
     def _step_fast(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                                   dict[str, Any]]:
-        """``step`` in the default configuration, one compiled call (``_fast_step``)."""
+        """``step`` in the default configuration, one compiled call (``step_batch``)."""
         n, m, plant = self.num_envs, self._m, self.plant
         new, cause = np.empty((N_STATE, m)), self._cause
         obs = np.empty((len(OBSERVATION_NAMES), n), dtype=np.float32)
         info, reward = np.empty((N_INFO_ROWS, m)), np.empty(m)
         terminated, truncated = np.empty(m, dtype=np.bool_), np.empty(m, dtype=np.bool_)
-        exhausted = _fast_step(self._state, a, self._prev_done, self._buffer, self._cursor,
-                               self._start_consts, plant._PT, plant._E_s_pow, plant._E_b,
-                               self.params.alpha_limit, self._rate, self._target_full,
+        exhausted = step_batch(self._state, a, self._prev_done, self._buffer, self._cursor,
+                               self._start_consts, *plant.matrices, self.params.alpha_limit, self._rate, self._target_full,
                                self.task.consts, self._integral, self._prev_action, self._steps,
                                new, self._peak, obs, info, terminated, truncated, cause, reward,
                                self._clipped, self._exhausted)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from supercav_env import dynamics
+from supercav_env import dynamics, kernels
 from supercav_env.dynamics import ALPHA, RUDDER, WEIGHT, Y, Plant
 from supercav_env.params import DEG, VehicleParams
 
@@ -48,16 +48,16 @@ def test_the_alpha_samples_steady_state(params: VehicleParams) -> None:
     and command a linear step from (α*, ω*, k = k_c) with the ramp held stays there, and every
     1 ms sample of α is α*."""
     alpha_0, k_0 = dynamics.trim(params)
-    P = dynamics._step_matrices(params, 0.02)[0]
+    P = dynamics.step_matrices(params, 0.02)[0]
     z = np.zeros(8)
     z[5], z[6] = params.initial_weight, k_0
-    a_eq, w_eq = z @ P[:, dynamics._EQUILIBRIUM[0]], z @ P[:, dynamics._EQUILIBRIUM[1]]
+    a_eq, w_eq = z @ P[:, kernels.EQUILIBRIUM[0]], z @ P[:, kernels.EQUILIBRIUM[1]]
     assert a_eq == pytest.approx(alpha_0, rel=1e-12)
     assert w_eq == pytest.approx(0.0, abs=1e-15)
     plant = Plant(params.replace(weight_ramp=((math.inf, 0.0),)), 0.02)
     for weight, command in ((0.6 * params.initial_weight, 0.01), (params.initial_weight, -0.02)):
         z[5], z[6] = weight, command
-        a_eq, w_eq = z @ P[:, dynamics._EQUILIBRIUM[0]], z @ P[:, dynamics._EQUILIBRIUM[1]]
+        a_eq, w_eq = z @ P[:, kernels.EQUILIBRIUM[0]], z @ P[:, kernels.EQUILIBRIUM[1]]
         state = plant.initial_state(-3.0, 0.0, a_eq, w_eq, command)
         state[WEIGHT] = weight
         new, peak = plant.step(state, np.array([command]), np.array([0.0]), method="exact")
@@ -80,10 +80,9 @@ def test_a_vehicle_without_a_steady_state_is_refused() -> None:
     assert np.isfinite(new).all() and np.isfinite(peak).all()
 
 
-def test_the_single_vehicle_kernel_equals_the_batch_kernel_bit_for_bit(
-        params: VehicleParams) -> None:
-    """``_physics_one`` (the single env's physics) and ``_step_kernel`` (the vector env's) on the
-    same vehicles, linear and switched steps, at 20 ms and at 3 ms (fewer sub-steps than one
+def test_a_vehicle_alone_gets_the_bits_it_gets_in_a_batch(params: VehicleParams) -> None:
+    """``kernels.step_physics`` on a batch of one (the single env) and on 400 vehicles (the
+    vector env), linear and switched steps, at 20 ms and at 3 ms (fewer sub-steps than one
     block of α samples): the same bits."""
     rng = np.random.default_rng(5)
     alpha_0, k_0 = dynamics.trim(params)
@@ -96,16 +95,17 @@ def test_the_single_vehicle_kernel_equals_the_batch_kernel_bit_for_bit(
         command = k_0 + rng.uniform(-1, 1, n) * params.rudder_authority
         rate = np.full(n, 4.2)
         new, peak = np.empty_like(state), np.empty(n)
-        dynamics._step_kernel(state, command, rate, plant._PT, plant._E_s_pow, plant._E_b,
-                              params.alpha_limit, 1, dynamics._NO_HOLD, new, peak)
+        kernels.step_physics(state, command, rate, *plant.matrices, params.alpha_limit, 1,
+                             dynamics._NO_HOLD, new, peak)
         switched = 0
         for i in range(n):
-            w = state[:, i].copy()
-            p1 = dynamics._physics_one(w, command[i], rate[i], plant._PT, plant._E_s_pow,
-                                       plant._E_b, params.alpha_limit)
-            np.testing.assert_array_equal(w[:6], new[:6, i])
-            assert p1 == peak[i]
-            switched += p1 > params.alpha_limit
+            one, p1 = np.empty((7, 1)), np.empty(1)
+            kernels.step_physics(np.ascontiguousarray(state[:, i:i + 1]), command[i:i + 1],
+                                 rate[i:i + 1], *plant.matrices, params.alpha_limit, 1,
+                                 dynamics._NO_HOLD, one, p1)
+            np.testing.assert_array_equal(one[:, 0], new[:, i])
+            assert p1[0] == peak[i]
+            switched += p1[0] > params.alpha_limit
         assert 20 < switched < n - 20, switched  # both paths taken
 
 
@@ -259,7 +259,7 @@ def test_a_vehicle_alone_equals_it_in_a_batch_and_held_vehicles_stay(
     as they are (from the RK4 step, numpy, on: to 1e-13). The linear steps equal the numpy
     product z @ P of the same matrices, the α samples included (taken about the steady state by
     the kernels; 13 ms ends on a block of 3 samples and 4 ms has only a block of 4,
-    ``_SAMPLE_BLOCK``)."""
+    ``kernels._SAMPLE_BLOCK``)."""
     p = params.replace(weight_ramp=((0.51, 113.6), (math.inf, 4.2)))
     plant = Plant(p, control_period)
     alpha_0, k_0 = dynamics.trim(p)
@@ -268,7 +268,7 @@ def test_a_vehicle_alone_equals_it_in_a_batch_and_held_vehicles_stay(
     one = batch[:, :1].copy()
     hold = np.array([False, True, False, False, True])
     held = batch[:, hold].copy()
-    P = dynamics._step_matrices(p, control_period)[0]
+    P = dynamics.step_matrices(p, control_period)[0]
     paths = set()
     for i in range(int(round(2.0 / control_period))):
         commands = k_0 + rng.uniform(-0.6, 0.6, size=5) * p.rudder_authority
@@ -293,7 +293,7 @@ def test_a_vehicle_alone_equals_it_in_a_batch_and_held_vehicles_stay(
         else:
             paths.add("exact")
             np.testing.assert_allclose(one[:6, 0], reference[:6], rtol=1e-13, atol=1e-15)
-            assert peak[0] == pytest.approx(max(np.abs(reference[dynamics._FIRST_SAMPLE:]).max(),
+            assert peak[0] == pytest.approx(max(np.abs(reference[kernels.FIRST_SAMPLE:]).max(),
                                                 abs(before[dynamics.ALPHA, 0])), rel=1e-13)
     assert {"exact", "rk4"} <= paths
 

@@ -67,7 +67,7 @@ def test_same_trajectories_as_single_envs_across_autoresets(amplitude: float) ->
 
 
 def test_the_default_configuration_gives_the_single_envs_bits() -> None:
-    """One physics and one task kernel for a vehicle alone (``task.step_one_kernel``) and in a
+    """One compiled step for a vehicle alone (a batch of one) and in a
     batch (the one-call step): the native env equals SyncVectorEnv of single envs bit for bit,
     observations, rewards, ends and float infos, over autoresets and α-limit endings."""
     native, sync = _pair(8)
@@ -161,7 +161,7 @@ def test_bad_arguments_raise() -> None:
 
 
 def test_the_one_call_step_equals_the_general_path_bit_for_bit() -> None:
-    """The default configuration steps in one compiled call (``_fast_step``); the general path
+    """The default configuration steps in one compiled call (``kernels.step_batch``); the general path
     (Plant.step, then Task.step) must give the very same bits, autoresets included."""
     fast = gym.make_vec("SupercavDepth-v0", num_envs=6)
     general = gym.make_vec("SupercavDepth-v0", num_envs=6)
@@ -202,28 +202,22 @@ def test_returned_observations_and_infos_stay_as_returned() -> None:
     assert np.abs(after[-1]["depth"] - 2.0).max() < 1.0
 
 
-def test_compiled_kernels_are_dropped_when_a_kernel_module_changes(tmp_path) -> None:
-    """numba revalidates a cached kernel against its own file only; the package drops its
-    compiled kernels when any kernel module changed (a kernel calls kernels of the others)."""
-    from pathlib import Path
+def test_every_compiled_kernel_lives_in_the_kernels_module() -> None:
+    """numba checks a cached kernel against its own file only, so a kernel that calls one in
+    another module would keep stale code after an edit there: all of them are in one module."""
+    import importlib
+    import pkgutil
 
-    from supercav_env import _kernel_cache
+    from numba.core.registry import CPUDispatcher
 
-    package = Path(supercav_env.__file__).parent
-    for name in _kernel_cache.KERNEL_MODULES:
-        (tmp_path / name).write_bytes((package / name).read_bytes())
-    cache = tmp_path / "__pycache__"
-    cache.mkdir()
-    (cache / "task.step_one_kernel-1.py311.nbi").write_text("stale")
-    _kernel_cache.drop_stale(tmp_path)
-    assert not list(cache.glob("*.nbi")) and (cache / "kernels.sha256").exists()
-    (cache / "task.step_one_kernel-1.py311.nbi").write_text("current")
-    _kernel_cache.drop_stale(tmp_path)  # nothing changed: kept
-    assert list(cache.glob("*.nbi"))
-    with open(tmp_path / "dynamics.py", "a", encoding="utf-8") as f:
-        f.write("# edited\n")
-    _kernel_cache.drop_stale(tmp_path)
-    assert not list(cache.glob("*.nbi"))
+    found = []
+    for info in pkgutil.iter_modules(supercav_env.__path__):
+        module = importlib.import_module(f"supercav_env.{info.name}")
+        for name, value in vars(module).items():
+            if isinstance(value, CPUDispatcher):
+                found.append((info.name, name, value.py_func.__module__))
+    assert found and all(origin == "supercav_env.kernels" for _, _, origin in found), found
+    assert {"step_physics", "step_task", "step_batch"} <= {n for m, n, _ in found if m == "kernels"}
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.01])

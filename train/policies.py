@@ -27,14 +27,17 @@ applies the run's VecNormalize observation statistics inside, frozen (never upda
 from __future__ import annotations
 
 import re
+import warnings
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import yaml
 
 from baselines import CONTROLLERS
 from supercav_env import ENV_ID
+from supercav_env.params import CONTROL_PERIOD
 
 from .config import ALGOS, algo_class
 
@@ -110,9 +113,6 @@ def resolve_run(path: str | Path) -> tuple[Path, Path | None]:
 
 def _training_period(folder: Path) -> float:
     """The control period (s) a run folder was trained at (its config.yml; default 0.02 s)."""
-    import yaml
-
-    from supercav_env.params import CONTROL_PERIOD
     config = folder / "config.yml"
     if not config.is_file():
         return CONTROL_PERIOD
@@ -133,7 +133,6 @@ def shipped_folder(name: str, env: gym.Env | None = None) -> Path:
     other = AGENTS_DIR / f"{name}_{round(period * 1000)}ms"
     if (other / "model.zip").is_file() and abs(_training_period(other) - period) < 1e-12:
         return other
-    import warnings
     warnings.warn(f"shipped agent {name!r} was trained at a {_training_period(folder)} s control "
                   f"period, the env runs at {period} s", stacklevel=3)
     return folder
@@ -143,7 +142,7 @@ def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Po
     """An `SB3Policy` from a run folder or model file (see `resolve_run`)."""
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize  # torch: only here
 
     model_path, norm_path = resolve_run(path)
     model = algo_class(algo).load(model_path, device="cpu")

@@ -177,7 +177,8 @@ def train(
             `train.vecenv.GymnasiumVecEnvAdapter`); "dummy" is used for a single env.
         hyperparams_file: an rl-zoo3 YAML file; default ``train/hyperparams/{algo}.yml``.
         progress_bar: SB3's progress bar (tqdm + rich).
-        eval_every, checkpoint_every: timesteps between EvalCallback evaluations / checkpoints.
+        eval_every: timesteps between EvalCallback evaluations.
+        checkpoint_every: timesteps between checkpoints.
         verbose: SB3 verbosity.
         callbacks: extra SB3 callbacks, called after the EvalCallback and the CheckpointCallback
             at every step (`train.sweep` reports each new checkpoint to Ray Tune this way).
