@@ -15,6 +15,10 @@ its companions (28), PI and trim hold, all with the stable-baselines3 ``predict`
 Optimal control beside them: `LQI` (discrete LQR with integral action) and `LinearMPC`
 (constrained MPC, |α| ≤ 0.89 α_S, OSQP), with the same contract and ``from_env``.
 
+Robust baselines beside them (designed for the randomised vehicles, `baselines.robust`):
+`RobustPID`, `RobustLQI`, `RobustMPC` and the H∞ `HinfController`, gains in
+``baselines/robust_gains.json``.
+
 Default gains: ``baselines/gains.json``, written by ``python -m baselines.tune``; the LQI and MPC
 weights: ``baselines/optimal_weights.json``, written by ``python -m baselines.tune_optimal``. Golden
 trajectories for the regression test: ``python -m baselines.golden``.
@@ -23,8 +27,11 @@ trajectories for the regression test: ``python -m baselines.golden``.
 from .controllers import (
     PI, PID, Controller, NominalModel, RelayAmplitudeWarning, SignSwitchingPID, TrimHold,
 )
+from .hinf import HinfController
 from .lqi import LQI
 from .mpc import LinearMPC
+from .robust import DesignPeriodError, RobustLQI, RobustPID
+from .robust_mpc import RobustMPC
 
 CONTROLLERS: dict[str, type] = {
     "sign_switching_pid": SignSwitchingPID,
@@ -33,12 +40,17 @@ CONTROLLERS: dict[str, type] = {
     "trim_hold": TrimHold,
     "lqi": LQI,
     "mpc": LinearMPC,
+    "pid_robust": RobustPID,
+    "lqi_robust": RobustLQI,
+    "mpc_robust": RobustMPC,
+    "hinf": HinfController,
 }
 """The registry of classical and optimal controllers: name → class (each has ``from_env``).
 ``train.load_policy`` and every command line take these names; the learned agents ("ppo",
 "sac") are added there."""
 
 __all__ = [
-    "CONTROLLERS", "LQI", "LinearMPC", "PI", "PID", "Controller", "NominalModel", "RelayAmplitudeWarning",
+    "CONTROLLERS", "DesignPeriodError", "HinfController", "LQI", "LinearMPC", "PI", "PID",
+    "Controller", "NominalModel", "RelayAmplitudeWarning", "RobustLQI", "RobustMPC", "RobustPID",
     "SignSwitchingPID", "TrimHold",
 ]

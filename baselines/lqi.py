@@ -21,7 +21,7 @@ samples after each step, I_{j+1} = I_j + Δt · e_{j+1}, and is part of the disc
     z_{j+1} = A_d z_j + B_d a_j,   A_d = [[Φ, 0], [Δt C_e Φ, 1]],  B_d = [[Γ], [Δt C_e Γ]]
 
 with (Φ, Γ) the ZOH pair and C_e = [−1, 0, 0, 0, 0] (e = h − h_c = −δy). The law is
-a = −K z, K = ``control.dlqr(A_d, B_d, Q, R)``, then saturated to [−1, 1].
+a = −K z, K = ``control.dlqr(A_d, B_d, Q, R, method="scipy")``, then saturated to [−1, 1].
 
 No estimator: every component of z is in the observation (depth_error, theta, alpha, omega,
 rudder, and the integral the controller keeps itself), so the LQI is a full state feedback; the
@@ -170,7 +170,10 @@ class LQI(Controller):
             float(depth_scale), float(alpha_scale), float(integral_scale))
         self.Q, self.R = lq_weights(depth_scale, alpha_scale, integral_scale)
         self.A_d, self.B_d, self.E_d = augmented_model(model)
-        K, S, E = control.dlqr(self.A_d, self.B_d, self.Q, self.R)
+        # scipy's Riccati solver, whether or not slycot is installed (python-control prefers
+        # slycot's sg02ad when it is, which fails outright on some weight sets the robust tuner
+        # tries, and would change the nominal design in its last digits)
+        K, S, E = control.dlqr(self.A_d, self.B_d, self.Q, self.R, method="scipy")
         self.K, self.S = np.asarray(K), np.asarray(S)
         self.closed_loop_poles = np.asarray(E)
         self.weight_ramp_offset = self._ramp_offset()

@@ -295,7 +295,7 @@ class LinearMPC(Controller):
             solver.warm_start(x=self._x[row], y=self._y[row])
         res = self._solve_and_keep(row, solver)
         if res.info.status == "solved":
-            return float(np.clip(res.x[self._u0], -1.0, 1.0)), True
+            return self._clip_input(res.x[self._u0]), True
         self.fallback_count += 1
         self.fallback_status[str(res.info.status)] += 1
         self._warm[row] = False  # the failed iterate is no warm start
@@ -307,7 +307,7 @@ class LinearMPC(Controller):
             res = self._solve_and_keep(row, solver)
             if res.info.status == "solved":
                 self.fallback_kind["relaxed"] += 1
-                return float(np.clip(res.x[self._u0], -1.0, 1.0)), False
+                return self._clip_input(res.x[self._u0]), False
             self._warm[row] = False
         if self._age[row] < self.horizon:
             self.fallback_kind["shifted"] += 1
@@ -315,7 +315,12 @@ class LinearMPC(Controller):
             self._age[row] += 1
             return a, False
         self.fallback_kind["lqi"] += 1
-        return float(np.clip(-(self.lq.K[0] @ z), -1.0, 1.0)), False
+        return self._clip_input(-(self.lq.K[0] @ z)), False
+
+    def _clip_input(self, a: float) -> float:
+        """a clipped to the QP's input bounds (the last rows of l, u: [−1, 1] here; a subclass
+        may shift them, `baselines.robust_mpc`)."""
+        return float(np.clip(a, self._l[-1], self._u[-1]))
 
     def _solve_and_keep(self, row: int, solver: Any) -> Any:
         """Solve; on "solved" keep the shifted solution as the next warm start and the plan."""

@@ -1,6 +1,7 @@
 """Tune the default gains of the baselines and write ``baselines/gains.json``.
 
     python -m baselines.tune            # about a minute on 2 cores; --dry-run prints only
+    python -m baselines.tune --robust   # RobustPID on the randomised vehicles (baselines.robust)
 
 Method (deterministic, no random search):
 
@@ -63,9 +64,28 @@ def _grid(centre: float, ratio: float, n: int) -> np.ndarray:
     return centre * ratio ** (np.arange(n) - (n - 1) / 2)
 
 
+def nominal_objective(rms: np.ndarray, n_limit: int, worst: float) -> float:
+    """The nominal tuners' objective: mean RMS depth error (m), +inf unless no α-limit ending
+    and worst |α| ≤ ALPHA_MARGIN · α_S."""
+    return float(np.mean(rms)) if n_limit == 0 and worst <= ALPHA_MARGIN else math.inf
+
+
+def robust_objective(rms: np.ndarray, n_limit: int, worst: float) -> float:
+    """The robust tuners' objective on randomised episodes (`baselines.robust`): mean RMS depth
+    error (m) + ALPHA_LIMIT_PENALTY (m) × the fraction of episodes ended at the α-limit. Always
+    finite, so a grid where every point loses some episodes still ranks."""
+    from .robust import ALPHA_LIMIT_PENALTY
+    return float(np.mean(rms)) + ALPHA_LIMIT_PENALTY * n_limit / rms.size
+
+
+Objective = Callable[[np.ndarray, int, float], float]
+
+
 def evaluate(build: Callable[[dict[str, np.ndarray]], Any], env: gym.Env,
-             points: list[dict[str, float]], seeds: tuple[int, ...]) -> list[dict[str, float]]:
-    """Batch summary (`Rollout.summary` plus ``objective``) of every gain set on ``seeds``."""
+             points: list[dict[str, float]], seeds: tuple[int, ...],
+             objective: Objective = nominal_objective) -> list[dict[str, float]]:
+    """Batch summary (`Rollout.summary` plus ``objective``) of every gain set on ``seeds``;
+    ``objective(rms per episode, α-limit endings, worst |α|/α_S)`` scores a gain set."""
     out: list[dict[str, float]] = []
     chunk = max(1, MAX_COLUMNS // len(seeds))
     for lo in range(0, len(points), chunk):
@@ -78,9 +98,8 @@ def evaluate(build: Callable[[dict[str, np.ndarray]], Any], env: gym.Env,
             rms = m["rms_depth_error"][sl]
             worst = float(np.max(m["worst_alpha_ratio"][sl]))
             n_limit = int(np.sum(m["alpha_limit"][sl]))
-            feasible = n_limit == 0 and worst <= ALPHA_MARGIN
             out.append({
-                "objective": float(np.mean(rms)) if feasible else math.inf,
+                "objective": objective(rms, n_limit, worst),
                 "rms_depth_error_mean": float(np.mean(rms)),
                 "rms_depth_error_std": float(np.std(rms)),
                 "worst_alpha_ratio": worst,
@@ -92,13 +111,29 @@ def evaluate(build: Callable[[dict[str, np.ndarray]], Any], env: gym.Env,
 
 
 def search(build: Callable[[dict[str, np.ndarray]], Any], env: gym.Env,
-           axes: dict[str, np.ndarray], fine: dict[str, float], n_fine: int
+           axes: dict[str, np.ndarray], fine: dict[str, float], n_fine: int,
+           seeds: tuple[int, ...] = TRAIN_SEEDS, objective: Objective = nominal_objective,
+           constraint: Callable[[list[dict[str, float]]], list[bool]] | None = None,
+           history: list[tuple[dict[str, float], dict[str, float]]] | None = None,
            ) -> tuple[dict[str, float], dict[str, float], int]:
     """Coarse grid over ``axes``, then a finer grid of n_fine points per axis about the best
-    (neighbouring ratio ``fine[name]``; a ratio of 1 keeps that gain). Returns (best gains, their
-    training summary, number of gain sets tried)."""
+    (neighbouring ratio ``fine[name]``; a ratio of 1 keeps that gain), each gain set on every
+    one of ``seeds`` of ``env``. ``constraint(points)`` (optional) marks the feasible points
+    before any episode runs; the others score +inf unsimulated. ``history`` (optional) receives
+    every (point, summary) simulated. Returns (best gains, their training summary, number of
+    gain sets tried)."""
+    def run(points: list[dict[str, float]]) -> list[dict[str, float]]:
+        ok = [True] * len(points) if constraint is None else list(constraint(points))
+        live = [p for p, keep in zip(points, ok) if keep]
+        done = iter(evaluate(build, env, live, seeds, objective) if live else [])
+        out = [next(done) if keep else {"objective": math.inf, "infeasible": "constraint"}
+               for keep in ok]
+        if history is not None:
+            history.extend((p, r) for p, r, keep in zip(points, out, ok) if keep)
+        return out
+
     points = [dict(zip(axes, vals)) for vals in itertools.product(*axes.values())]
-    scores = evaluate(build, env, points, TRAIN_SEEDS)
+    scores = run(points)
     best = int(np.argmin([s["objective"] for s in scores]))
     if not math.isfinite(scores[best]["objective"]):
         raise RuntimeError("no feasible gain set on the coarse grid")
@@ -106,11 +141,61 @@ def search(build: Callable[[dict[str, np.ndarray]], Any], env: gym.Env,
     fine_axes = {k: (_grid(centre[k], fine[k], n_fine) if fine[k] != 1.0 else np.array([centre[k]]))
                  for k in axes}
     points2 = [dict(zip(fine_axes, vals)) for vals in itertools.product(*fine_axes.values())]
-    scores2 = evaluate(build, env, points2, TRAIN_SEEDS)
+    scores2 = run(points2)
     best2 = int(np.argmin([s["objective"] for s in scores2]))
     if scores2[best2]["objective"] < scores[best]["objective"]:
         return points2[best2], scores2[best2], len(points) + len(points2)
     return centre, scores[best], len(points) + len(points2)
+
+
+def nominal_constraint(build: Callable[[dict[str, np.ndarray]], Any], reference: float,
+                       ratio: float) -> Callable[[list[dict[str, float]]], list[bool]]:
+    """An optional nominal requirement of the robust searches (``--nominal-ratio``): on the
+    nominal vehicle (``TRAIN_SEEDS``) a gain set must be feasible for the nominal objective (no
+    α-limit ending, worst |α| ≤ ALPHA_MARGIN α_S) with a mean RMS at most ``ratio`` ×
+    ``reference`` (m, the nominal-tuned counterpart's training value)."""
+    env = gym.make("SupercavDepth-v0")
+
+    def check(points: list[dict[str, float]]) -> list[bool]:
+        return [r["objective"] <= ratio * reference
+                for r in evaluate(build, env, points, TRAIN_SEEDS)]
+    return check
+
+
+def both(first: Callable[[list[dict[str, float]]], list[bool]],
+         second: Callable[[list[dict[str, float]]], list[bool]]
+         ) -> Callable[[list[dict[str, float]]], list[bool]]:
+    """The constraint of `search` that holds where both do (``second`` checked only there)."""
+    def check(points: list[dict[str, float]]) -> list[bool]:
+        ok = list(first(points))
+        live = [p for p, keep in zip(points, ok) if keep]
+        rest = iter(second(live) if live else [])
+        return [next(rest) if keep else False for keep in ok]
+    return check
+
+
+def nominal_note(counterpart: str, reference: float, ratio: float | None) -> str:
+    """The provenance sentence of `nominal_constraint`."""
+    if ratio is None:
+        return "none"
+    return (f"feasible only if, on the nominal vehicle (seeds {TRAIN_SEEDS[0]}..{TRAIN_SEEDS[-1]}"
+            f"), no alpha-limit ending, worst |alpha| <= {ALPHA_MARGIN} alpha_S and mean RMS <= "
+            f"{ratio} x {reference:.6g} m ({counterpart}'s training value)")
+
+
+def frontier(history: list[tuple[dict[str, float], dict[str, float]]], most: int = 4
+             ) -> list[dict[str, Any]]:
+    """The lowest training mean RMS for each count of α-limit endings 0..most, with its point:
+    what a robust search trades (how much RMS each ending it refuses costs)."""
+    out = []
+    for count in range(most + 1):
+        rows = [(r["rms_depth_error_mean"], p) for p, r in history
+                if r.get("alpha_limit_count") == count]
+        if rows:
+            rms, point = min(rows, key=lambda t: t[0])
+            out.append({"alpha_limit_count": count, "rms_depth_error_mean": rms,
+                        "at": {k: float(v) for k, v in point.items()}})
+    return out
 
 
 def pi_stability_scan(model: NominalModel, n: int = 41) -> dict[str, float]:
@@ -162,8 +247,7 @@ def tune(verbose: bool = True) -> dict[str, Any]:
     t = time.perf_counter()
     d = LINEAR_DESIGN
     build_pid = lambda g: PID(model, **g)  # noqa: E731
-    axes = {"k_p": d["k_p"] * 2.0 ** np.arange(-2, 9), "t_d": d["t_d"] * 2.0 ** np.arange(-2, 7),
-            "k_i": d["k_i"] * 4.0 ** np.arange(-3, 4)}
+    axes = pid_axes()
     pid, pid_train, n_pid = search(build_pid, env, axes,
                                    {"k_p": REFINE, "t_d": REFINE, "k_i": 2.0}, 5)
     pid_test = evaluate(build_pid, env, [pid], TEST_SEEDS)[0]
@@ -225,11 +309,98 @@ def tune(verbose: bool = True) -> dict[str, Any]:
     return table
 
 
+PID_AXES_EXPONENTS = {"k_p": np.arange(-2, 9), "t_d": np.arange(-2, 7), "k_i": np.arange(-3, 4)}
+"""Coarse PID grid: LINEAR_DESIGN × 2^(k_p, t_d exponents), × 4^(k_i exponents)."""
+
+
+ROBUST_PID_EXPONENTS = {"k_p": np.arange(2, 6), "t_d": np.arange(1, 5), "k_i": np.arange(-1, 2)}
+"""Coarse grid of the robust PID, the part of ``PID_AXES_EXPONENTS`` about the nominal optimum
+(k_p 2^4.6, t_d 2^2, k_i 4^0 of LINEAR_DESIGN) and towards the gentler side. Smaller than the
+nominal grid because a randomised episode costs about 40 times a nominal one (the vector env
+steps randomised vehicles one by one)."""
+CORNER_NOTE = ("feasible only if the unsaturated linear law keeps the sampled closed loop stable "
+               "(spectral radius < 1) on the nominal vehicle and at all 2^11 corners of the "
+               "randomisation box, with and without the one-step observation delay")
+"""The provenance sentence of `baselines.robust.corner_constraint`."""
+ROBUST_N_FINE = 3
+"""Points per axis of the robust searches' second grid."""
+
+
+def pid_axes(exponents: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+    """The coarse PID grid: LINEAR_DESIGN × 2^(k_p, t_d exponents), × 4^(k_i exponents)
+    (default ``PID_AXES_EXPONENTS``)."""
+    d, e = LINEAR_DESIGN, (PID_AXES_EXPONENTS if exponents is None else exponents)
+    axes = {"k_p": d["k_p"] * 2.0 ** e["k_p"], "t_d": d["t_d"] * 2.0 ** e["t_d"],
+            "k_i": d["k_i"] * 4.0 ** e["k_i"]}
+    return axes
+
+
+def tune_robust(verbose: bool = True, axes: dict[str, np.ndarray] | None = None,
+                n_fine: int = ROBUST_N_FINE, seeds: tuple[int, ...] | None = None,
+                nominal_ratio: float | None = None) -> dict[str, Any]:
+    """`RobustPID`: the PID's search on the randomised vehicles with the robust objective
+    (`baselines.robust`); ``nominal_ratio`` adds `nominal_constraint` at that ratio. Returns
+    {"pid_robust": entry}."""
+    from .robust import (ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS,
+                         robust_provenance)
+
+    t = time.perf_counter()
+    seeds = ROBUST_TRAIN_SEEDS if seeds is None else tuple(seeds)
+    env = gym.make("SupercavDepth-v0", **ROBUST_ENV_KWARGS)
+    nominal_env = gym.make("SupercavDepth-v0")
+    model = NominalModel.from_env(env)
+    build = lambda g: PID(model, **g)  # noqa: E731
+    axes = pid_axes(ROBUST_PID_EXPONENTS) if axes is None else axes
+    from .gains import load_gains_file
+    reference = float(load_gains_file()["PID"]["provenance"]["train"]["rms_depth_error_mean"])
+    history: list[tuple[dict[str, float], dict[str, float]]] = []
+    from .robust import corner_constraint, pid_linear
+    constraint = corner_constraint(pid_linear, lambda g: PID(model, **g), model.params)
+    if nominal_ratio is not None:
+        constraint = both(constraint, nominal_constraint(build, reference, nominal_ratio))
+    pid, train, n = search(build, env, axes, {"k_p": REFINE, "t_d": REFINE, "k_i": 2.0}, n_fine,
+                           seeds, robust_objective, constraint, history)
+    pid = {k: float(v) for k, v in pid.items()}
+    check = evaluate(build, env, [pid], ROBUST_CHECK_SEEDS, robust_objective)[0]
+    nominal = evaluate(build, nominal_env, [pid], TEST_SEEDS)[0]
+    entry = {"gains": pid, "provenance": {
+        **robust_provenance("python -m baselines.tune --robust"),
+        "search": f"{n} gain sets: {'x'.join(str(len(v)) for v in axes.values())} grid "
+                  f"k_p {[round(float(x), 6) for x in axes['k_p']]}, t_d "
+                  f"{[round(float(x), 6) for x in axes['t_d']]}, k_i "
+                  f"{[round(float(x), 8) for x in axes['k_i']]} (ROBUST_PID_EXPONENTS of "
+                  f"model.md 5's linear design), then {n_fine}x{n_fine}x{n_fine} (x{REFINE}, x{REFINE}, x2) about "
+                  f"the best",
+        "train_seeds_used": f"{seeds[0]}..{seeds[-1]} ({len(seeds)} randomised)",
+        "corner_constraint": CORNER_NOTE,
+        "nominal_constraint": nominal_note("PID", reference, nominal_ratio),
+        "frontier": frontier(history),
+        "runtime_s": round(time.perf_counter() - t, 1), "train": train,
+        "test_randomised": check, "test_nominal": nominal}}
+    if verbose:
+        print(f"pid_robust {pid}\n  train {train}\n  randomised test {check}\n"
+              f"  nominal test {nominal}", flush=True)
+    return {"pid_robust": entry}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m baselines.tune", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--dry-run", action="store_true", help="print, do not write gains.json")
+    parser.add_argument("--robust", action="store_true",
+                        help="tune pid_robust on the randomised vehicles (baselines.robust) and "
+                             "write its entry of robust_gains.json")
+    parser.add_argument("--nominal-ratio", type=float, default=None,
+                        help="with --robust: only gain sets within this factor of the nominal "
+                             "PID's nominal training RMS (an experiment; off by default)")
     args = parser.parse_args(argv)
+    if args.robust:
+        from .robust import write_entries
+        entries = tune_robust(nominal_ratio=args.nominal_ratio)
+        if not args.dry_run:
+            write_entries(entries)
+            print("wrote pid_robust to robust_gains.json")
+        return 0
     table = tune()
     print(f"total {table['PID']['provenance']['total_runtime_s']} s")
     if not args.dry_run:

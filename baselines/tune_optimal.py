@@ -1,6 +1,7 @@
 """Choose the default weights of `LQI` and `LinearMPC`; write ``baselines/optimal_weights.json``.
 
     python -m baselines.tune_optimal            # a few minutes on 2 cores; --dry-run prints only
+    python -m baselines.tune_optimal --robust   # RobustLQI on the randomised vehicles
 
 Method: that of `baselines.tune` (same task, same seeds, same objective, same two-stage grid,
 its `evaluate` and `search`), on the three Bryson scales of `baselines.lqi.lq_weights`:
@@ -80,13 +81,15 @@ class Stacked:
         """The SB3 contract on a (N, 7) batch, N = len(controllers) · block."""
         n = observation.shape[0]
         actions = np.empty((n, 1), dtype=np.float32)
-        new_state = np.empty(n)
+        pieces = []
         for i, ctrl in enumerate(self.controllers):
             sl = slice(i * self.block, (i + 1) * self.block)
             a, s = ctrl.predict(observation[sl], None if state is None else state[sl],
                                 None if episode_start is None else episode_start[sl])
-            actions[sl], new_state[sl] = a, s
-        return actions, new_state
+            actions[sl] = a
+            pieces.append(np.asarray(s, dtype=float))
+        # each controller's state stacked along the batch ((N,) integrators, (N, n) H∞ states)
+        return actions, np.concatenate(pieces, axis=0)
 
 
 def _builder(cls: type, model: NominalModel, block: int, fixed: dict[str, Any] | None = None
@@ -149,12 +152,87 @@ def tune(verbose: bool = True) -> dict[str, Any]:
     return table
 
 
+ROBUST_LQI_AXES = {
+    "depth_scale": 0.2 * 2.0 ** np.arange(0, 4),
+    "alpha_scale": 0.016 * 2.0 ** np.arange(0, 4),
+    "integral_scale": np.array([0.3, 1.25, 5.0]),
+}
+"""Coarse grid of the robust LQI: from the nominal optimum (0.2 m, 16 mrad, 1.25 m·s) towards
+gentler depth loops and a lighter α weight, 4 × 4 × 3 (a randomised episode costs about 40
+nominal ones, so the grid is smaller than ``LQI_AXES``). Lighter, not heavier, on α: with the
+one-step observation delay a stiff α loop diverges at corners of the box (the nominal weights:
+spectral radius 1.061 per step; alpha_scale ≥ 0.064 rad keeps every corner stable)."""
+
+
+def tune_robust(verbose: bool = True, axes: dict[str, np.ndarray] | None = None,
+                n_fine: int | None = None, seeds: tuple[int, ...] | None = None,
+                nominal_ratio: float | None = None) -> dict[str, Any]:
+    """`RobustLQI`: the LQI's search on the randomised vehicles with the robust objective
+    (`baselines.robust`); ``nominal_ratio`` adds `baselines.tune.nominal_constraint`. Returns
+    {"lqi_robust": entry}."""
+    from .lqi import LQI
+    from .robust import (ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS,
+                         robust_provenance)
+    from .tune import (CORNER_NOTE, ROBUST_N_FINE, both, frontier, nominal_constraint,
+                       nominal_note, robust_objective)
+
+    t = time.perf_counter()
+    seeds = ROBUST_TRAIN_SEEDS if seeds is None else tuple(seeds)
+    n_fine = ROBUST_N_FINE if n_fine is None else n_fine
+    axes = ROBUST_LQI_AXES if axes is None else axes
+    env = gym.make("SupercavDepth-v0", **ROBUST_ENV_KWARGS)
+    model = NominalModel.from_env(env)
+    reference = float(load_weights_file()["LQI"]["provenance"]["train"]["rms_depth_error_mean"])
+    history: list[Any] = []
+    from .robust import corner_constraint, lqi_linear
+    constraint = corner_constraint(lqi_linear, lambda g: LQI(model, **g), model.params)
+    if nominal_ratio is not None:
+        constraint = both(constraint, nominal_constraint(
+            _builder(LQI, model, len(TRAIN_SEEDS)), reference, nominal_ratio))
+    lqi, train, n = search(_builder(LQI, model, len(seeds)), env, axes,
+                           dict.fromkeys(axes, LQI_REFINE), n_fine, seeds, robust_objective,
+                           constraint, history)
+    lqi = {k: float(v) for k, v in lqi.items()}
+    check = evaluate(_builder(LQI, model, len(ROBUST_CHECK_SEEDS)), env, [lqi],
+                     ROBUST_CHECK_SEEDS, robust_objective)[0]
+    nominal = evaluate(_builder(LQI, model, len(TEST_SEEDS)), gym.make("SupercavDepth-v0"),
+                       [lqi], TEST_SEEDS)[0]
+    entry = {"gains": lqi, "provenance": {
+        **robust_provenance("python -m baselines.tune_optimal --robust"),
+        "search": f"{n} weight sets: {'x'.join(str(len(v)) for v in axes.values())} grid "
+                  + ", ".join(f"{k} {[round(float(x), 6) for x in v]}" for k, v in axes.items())
+                  + f"; then {n_fine} per axis (x{LQI_REFINE} each) about the best",
+        "train_seeds_used": f"{seeds[0]}..{seeds[-1]} ({len(seeds)} randomised)",
+        "corner_constraint": CORNER_NOTE,
+        "nominal_constraint": nominal_note("LQI", reference, nominal_ratio),
+        "frontier": frontier(history),
+        "runtime_s": round(time.perf_counter() - t, 1), "train": train,
+        "test_randomised": check, "test_nominal": nominal}}
+    if verbose:
+        print(f"lqi_robust {lqi}\n  train {train}\n  randomised test {check}\n"
+              f"  nominal test {nominal}", flush=True)
+    return {"lqi_robust": entry}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m baselines.tune_optimal", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--dry-run", action="store_true",
                         help="print, do not write optimal_weights.json")
+    parser.add_argument("--robust", action="store_true",
+                        help="tune lqi_robust on the randomised vehicles (baselines.robust) and "
+                             "write its entry of robust_gains.json")
+    parser.add_argument("--nominal-ratio", type=float, default=None,
+                        help="with --robust: only weight sets within this factor of the "
+                             "nominal LQI's nominal training RMS (an experiment; off by default)")
     args = parser.parse_args(argv)
+    if args.robust:
+        from .robust import write_entries
+        entries = tune_robust(nominal_ratio=args.nominal_ratio)
+        if not args.dry_run:
+            write_entries(entries)
+            print(f"wrote {sorted(entries)} to robust_gains.json")
+        return 0
     table = tune()
     if not args.dry_run:
         WEIGHTS_FILE.write_text(json.dumps(table, indent=2) + "\n", encoding="utf-8")

@@ -2,6 +2,7 @@
 
     python benchmarks/mpc_cost.py                  # 3000 steps (15 episodes), default weights
     python benchmarks/mpc_cost.py --steps 5000 --horizon 50
+    python benchmarks/mpc_cost.py --robust         # baselines.RobustMPC on randomised episodes
 
 Times each ``predict`` call (wall clock, ``time.perf_counter``: observation decoding, the QP
 update, warm start, OSQP solve and the action) over consecutive default episodes
@@ -25,10 +26,16 @@ import supercav_env  # noqa: F401  (registers the environment)
 from baselines.mpc import LinearMPC
 
 
-def measure(steps: int, **overrides: object) -> dict[str, float]:
-    """Run ``steps`` control steps at batch 1; returns per-step costs (s) and OSQP statistics."""
-    env = gym.make("SupercavDepth-v0")
-    mpc = LinearMPC.from_env(env, **overrides)
+def measure(steps: int, robust: bool = False, **overrides: object) -> dict[str, float]:
+    """Run ``steps`` control steps at batch 1; returns per-step costs (s) and OSQP statistics.
+    ``robust``: `baselines.RobustMPC` (its filters included) on randomised episodes."""
+    if robust:
+        from baselines.robust_mpc import RobustMPC
+        env = gym.make("SupercavDepth-v0", domain_randomization=True)
+        mpc = RobustMPC.from_env(env, **overrides)
+    else:
+        env = gym.make("SupercavDepth-v0")
+        mpc = LinearMPC.from_env(env, **overrides)
     period = env.unwrapped.control_period
     wall, cpu, iters, solve = [], [], [], []
     seed, warmup = 0, True
@@ -70,14 +77,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--horizon", type=int, default=None, help="override the horizon N")
     parser.add_argument("--intersample", type=int, default=None,
                         help="override the constrained α points per step")
+    parser.add_argument("--robust", action="store_true",
+                        help="time baselines.RobustMPC on randomised episodes")
     args = parser.parse_args(argv)
     if args.steps < 100:
         parser.error(f"--steps must be >= 100, got {args.steps}")
     overrides = {k: v for k, v in (("horizon", args.horizon), ("intersample", args.intersample))
                  if v is not None}
-    r = measure(args.steps, **overrides)
+    r = measure(args.steps, args.robust, **overrides)
     T = r["control_period"]
-    print(f"LinearMPC per-step cost, batch 1, {int(r['steps'])} steps "
+    print(f"{'RobustMPC' if args.robust else 'LinearMPC'} per-step cost, batch 1, {int(r['steps'])} steps "
           f"({int(r['episodes'])} episodes after a warm-up one); QP {int(r['n_variables'])} "
           f"variables, {int(r['n_constraints'])} constraints; {int(r['fallbacks'])} fallbacks")
     for key in ("median", "p99", "max"):

@@ -11,6 +11,10 @@ spec                        policy
 ``trim_hold``               `baselines.TrimHold` (rudder at k_0)
 ``lqi``, ``mpc``            `baselines.LQI` (discrete LQR with integral action), `baselines.LinearMPC`
                             (constrained MPC, |α| ≤ 0.9 α_S), where baselines provides them
+``pid_robust``,             `baselines.RobustPID`, `baselines.RobustLQI` (tuned on the randomised
+``lqi_robust``              vehicles), `baselines.RobustMPC` (tightened α bound, Kalman filter
+``mpc_robust``, ``hinf``    with a disturbance estimate), `baselines.HinfController` (H∞ mixed
+                            sensitivity); built for the 20 ms period only
 ``ppo``, ``sac``            the shipped agents in ``train/agents/{ppo,sac}/``; with ``env`` at
                             another control period, the shipped agent trained at that period
                             (``train/agents/ppo_240ms/`` for the paper's 240 ms), as a classical

@@ -1,0 +1,336 @@
+"""Robust linear MPC: `baselines.LinearMPC` with an α bound tightened for the randomisation box
+and a Kalman filter with an integrating input disturbance, over both observation delays.
+
+What changes against the nominal MPC (whose QP, OSQP workspace per row, warm starts and
+fallbacks are reused unchanged, see `baselines.mpc`):
+
+Tightened α bound
+-----------------
+The QP predicts α with the nominal model; the true vehicle's α response to the same rudder moves
+differs. Over the corners of the randomisation box (`baselines.robust.corner_params`, 2^11
+vehicles) the peak of the rudder-command → α step response (servo included) is at most κ times
+the nominal one (`alpha_gain_ratio`; κ = 1.41 for the default vehicle: the ±15 % rudder moment
+against the ±15 % restoring moment, and the slower servo). A planned excursion
+δα_plan from the trim therefore becomes at most κ δα_plan on the true vehicle, so the QP bounds
+on δα (`baselines.mpc`, m α_S − α_0 above and −m α_S − α_0 below) are divided by κ: a
+constraint tightening proportional to the worst gain error of the constrained output (the
+simplest tube: the error grows with the planned excursion, not with time; Mayne, Seron &
+Raković, Automatica 41(2), 2005, take the additive form).
+
+Kalman filter with an integrating disturbance (offset-free estimation)
+----------------------------------------------------------------------
+Model (nominal, ZOH, `baselines.lqi._zoh_pair`): s_{j+1} = Φ s_j + Γ (a_j + d_j),
+d_{j+1} = d_j + w_d, s = [δy, δθ, δα, δω_z, δk]: an input disturbance d (action units) that
+absorbs the weight ramp, the trim error of the true vehicle and the model error (Pannocchia &
+Rawlings, AIChE J. 49(2), 2003, the disturbance model of their eq. (4) with B_d = B; Muske &
+Badgwell, J. Process Control 12, 2002). Two steady-state filters run side by side per row:
+
+* delay 0: the observation measures s_j;
+* delay 1: the state carries s_{j−1} (x = [s_j, d_j, s_{j−1}]) and the observation measures it,
+  so the filter's s_j is a one-step prediction through the nominal model.
+
+The measurement noise covariance is the largest noise of the ranges
+(`RandomizationRanges.observation_noise` × the observation scales, squared); process noise
+``state_noise`` (a fraction of the measurement std per step on s) and ``disturbance_noise``
+(action units per step on d). Which delay applies is decided per episode from the innovations
+(multiple-model estimation, Magill, IEEE TAC 10(4), 1965): the log-likelihood
+−½ (ν' S⁻¹ ν + log det S) of each filter is summed from the episode start (the delay-1 filter
+with a head start ``delay_prior``) and the filter with the larger sum gives the state. The MPC then plans from ẑ = [ŝ_j, I_j] (I the controller's integral
+of the observed depth error, as in `LinearMPC`) with the input shifted by the disturbance:
+a' = a + d̂ enters the nominal QP, whose bounds become −1 + d̂ ≤ a' ≤ 1 + d̂ and whose cost R
+weighs a' (the move that cancels the estimated disturbance costs nothing); the applied action is
+a = a' − d̂.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+
+from .controllers import NominalModel
+from .lqi import N_Z, _zoh_pair
+from .mpc import MPC_DEFAULTS, LinearMPC
+from .robust import DESIGN_PERIOD, check_period, corner_params, robust_gains
+
+KF_DEFAULTS = {"state_noise": 0.3, "disturbance_noise": 0.02, "delay_prior": 0.0}
+"""Process noise of the filters: ``state_noise`` (-, std per step of each state component as a
+fraction of its measurement noise std) and ``disturbance_noise`` (action units, std per step of
+the disturbance's random walk); ``delay_prior`` (-): a log-likelihood head start of the
+delay-1 model at an episode start (0: none; a head start of 5 changed nothing on the episodes
+that end at the α-limit, which the innovations assign to the delay-1 model from the first
+steps anyway)."""
+N_S = 5
+"""Plant states of the filter: δy, δθ, δα, δω_z, δk (m, rad, rad, rad/s, rad)."""
+
+
+@functools.lru_cache(maxsize=16)
+def alpha_gain_ratio(params: Any, t_end: float = 0.3, dt: float = 1e-3) -> float:
+    """κ: the largest peak |α| of the rudder-command → α unit step (servo included) over the
+    corners of the randomisation box, over the nominal vehicle's (module docstring). The step
+    is sampled every ``dt`` s (the env's 1 ms α samples) up to ``t_end`` s (the peak comes at
+    about 80 ms) through the exact ZOH map exp([[A, b], [0, 0]] dt), all vehicles at once."""
+    from supercav_env import dynamics
+
+    vehicles = [params] + corner_params(params)
+    maps = []
+    for p in vehicles:
+        A, B = dynamics.state_matrices(p, servo=True)
+        n = A.shape[0]
+        M = np.zeros((n + 1, n + 1))
+        M[:n, :n], M[:n, n] = A, B[:, 0]
+        maps.append(scipy.linalg.expm(M * dt))
+    E = np.stack(maps)
+    x = np.zeros((len(vehicles), E.shape[1]))
+    x[:, -1] = 1.0
+    peak = np.zeros(len(vehicles))
+    for _ in range(int(round(t_end / dt))):
+        x = np.einsum("vij,vj->vi", E, x)
+        peak = np.maximum(peak, np.abs(x[:, dynamics.ALPHA]))
+    return float(np.max(peak[1:]) / peak[0])
+
+
+def measurement_noise(task: Any) -> np.ndarray:
+    """(5,) std of the observed δy, θ, α, ω_z, k (SI): the ranges' largest observation noise
+    times the observation scales."""
+    from supercav_env.params import RandomizationRanges
+    from supercav_env.task import OBSERVATION_NAMES
+
+    r = RandomizationRanges().observation_noise
+    scale = np.asarray(task.obs_scale, dtype=float)
+    names = ("depth_error", "theta", "alpha", "omega", "rudder")
+    return r * np.array([scale[OBSERVATION_NAMES.index(k)] for k in names])
+
+
+def kalman_gains(model: NominalModel, sigma: np.ndarray, state_noise: float,
+                 disturbance_noise: float) -> dict[str, np.ndarray]:
+    """Steady-state filter matrices of both delay models: for each, (A, B, C, the gain L of the
+    measurement update x̂ ← x̂ + L (y − C x̂), the innovation covariance S)."""
+    phi, gamma, _ = _zoh_pair(model.params, model.control_period)
+    R = np.diag(sigma ** 2)
+    q_s = (state_noise * sigma) ** 2
+    out: dict[str, Any] = {}
+    for delay in (0, 1):
+        n = N_S + 1 + N_S * delay
+        A = np.zeros((n, n))
+        A[:N_S, :N_S], A[:N_S, N_S] = phi, gamma[:, 0]
+        A[N_S, N_S] = 1.0
+        B = np.zeros(n)
+        B[:N_S] = gamma[:, 0]
+        Q = np.zeros((n, n))
+        Q[:N_S, :N_S] = np.diag(q_s)
+        Q[N_S, N_S] = disturbance_noise ** 2
+        C = np.zeros((N_S, n))
+        if delay:
+            A[N_S + 1:, :N_S] = np.eye(N_S)
+            Q[N_S + 1:, N_S + 1:] = 1e-12 * np.eye(N_S)  # a copy: no noise of its own
+            C[:, N_S + 1:] = np.eye(N_S)
+        else:
+            C[:, :N_S] = np.eye(N_S)
+        P = scipy.linalg.solve_discrete_are(A.T, C.T, Q, R)  # the prior covariance
+        S = C @ P @ C.T + R
+        L = P @ C.T @ np.linalg.inv(S)
+        out[delay] = {"A": A, "B": B, "C": C, "L": L, "S_inv": np.linalg.inv(S),
+                      "log_det_S": float(np.linalg.slogdet(S)[1])}
+    return out
+
+
+class RobustMPC(LinearMPC):
+    """`LinearMPC` with the tightened α bound and the disturbance-estimating filters (module
+    docstring).
+
+    Args:
+        model: the nominal model.
+        depth_scale, alpha_scale, integral_scale, horizon, alpha_margin, intersample,
+        relax_steps, osqp_settings: as `LinearMPC`.
+        state_noise, disturbance_noise: the filters' process noise (`KF_DEFAULTS`).
+
+    Attributes:
+        kappa: κ, the α gain ratio that divides the α bounds.
+        delay_estimate: (N,) int, the delay model each row uses now.
+        disturbance: (N,) d̂, action units.
+    """
+
+    def __init__(self, model: NominalModel, depth_scale: float, alpha_scale: float,
+                 integral_scale: float, horizon: int = MPC_DEFAULTS["horizon"],
+                 alpha_margin: float = MPC_DEFAULTS["alpha_margin"],
+                 intersample: int = MPC_DEFAULTS["intersample"],
+                 relax_steps: int = MPC_DEFAULTS["relax_steps"],
+                 osqp_settings: dict[str, Any] | None = None,
+                 state_noise: float = KF_DEFAULTS["state_noise"],
+                 disturbance_noise: float = KF_DEFAULTS["disturbance_noise"],
+                 delay_prior: float = KF_DEFAULTS["delay_prior"]) -> None:
+        super().__init__(model, depth_scale, alpha_scale, integral_scale, horizon, alpha_margin,
+                         intersample, relax_steps, osqp_settings)
+        for name, value in (("state_noise", state_noise),
+                            ("disturbance_noise", disturbance_noise)):
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or \
+                    not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        self.state_noise, self.disturbance_noise = float(state_noise), float(disturbance_noise)
+        if isinstance(delay_prior, bool) or not isinstance(delay_prior, (int, float, np.floating)) \
+                or not np.isfinite(delay_prior):
+            raise ValueError(f"delay_prior must be a finite number, got {delay_prior!r}")
+        self.delay_prior = float(delay_prior)
+        self.kappa = alpha_gain_ratio(model.params)
+        n_x, n_a = N_Z * (self.horizon + 1), self.horizon * self.intersample
+        self._l[n_x:n_x + n_a] /= self.kappa
+        self._u[n_x:n_x + n_a] /= self.kappa
+        self._in = slice(n_x + n_a, n_x + n_a + self.horizon)
+        import gymnasium as gym  # the observation scales of the task (nominal)
+        task = gym.make("SupercavDepth-v0", control_period=model.control_period).unwrapped.task
+        self.sigma = measurement_noise(task)
+        self.kf = kalman_gains(model, self.sigma, self.state_noise, self.disturbance_noise)
+        self._kf_rows = 0
+
+    @classmethod
+    def default_gains(cls) -> dict[str, Any]:
+        """The design of ``robust_gains.json`` ("mpc_robust")."""
+        return robust_gains("mpc_robust")
+
+    @classmethod
+    def from_env(cls, env: Any, **overrides: Any) -> "RobustMPC":
+        model = NominalModel.from_env(env)
+        check_period(model, DESIGN_PERIOD)
+        return cls(model, **{**cls.default_gains(), **overrides})
+
+    # --- the filters --------------------------------------------------------------------------
+    def _kf_resize(self, n: int) -> None:
+        self._kf_rows = n
+        self._xhat = {d: np.zeros((n, self.kf[d]["A"].shape[0])) for d in (0, 1)}
+        self._loglik = np.zeros((n, 2))
+        self._last_action = np.zeros(n)
+        self.delay_estimate = np.zeros(n, dtype=int)
+        self.disturbance = np.zeros(n)
+
+    def _filter(self, y: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(ŝ_j (N, 5), d̂_j (N,)) from the observed s (N, 5) (module docstring)."""
+        n = y.shape[0]
+        if n != self._kf_rows:
+            self._kf_resize(n)
+            start = np.ones(n, dtype=bool)
+        for d in (0, 1):
+            f, x = self.kf[d], self._xhat[d]
+            prior = x @ f["A"].T + np.outer(self._last_action, f["B"])
+            if start.any():  # the first observation: the state seen, no disturbance yet
+                first = np.zeros((int(start.sum()), f["A"].shape[0]))
+                first[:, :N_S] = y[start]
+                if d:
+                    first[:, N_S + 1:] = y[start]
+                prior[start] = first
+            nu = y - prior @ f["C"].T
+            self._xhat[d] = prior + nu @ f["L"].T
+            ll = -0.5 * (np.einsum("ij,jk,ik->i", nu, f["S_inv"], nu) + f["log_det_S"])
+            head = self.delay_prior if d else 0.0
+            self._loglik[:, d] = np.where(start, head, self._loglik[:, d] + ll)
+        self.delay_estimate = np.argmax(self._loglik, axis=1)
+        pick = self.delay_estimate[:, None] == 1
+        s_hat = np.where(pick, self._xhat[1][:, :N_S], self._xhat[0][:, :N_S])
+        d_hat = np.where(pick[:, 0], self._xhat[1][:, N_S], self._xhat[0][:, N_S])
+        self.disturbance = d_hat
+        return s_hat, d_hat
+
+    # --- the predict contract -----------------------------------------------------------------
+    def _command(self, phys: dict[str, np.ndarray], integral: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        from .lqi import deviation_state
+
+        z_obs = deviation_state(self.model, phys, integral)
+        start = self._start
+        s_hat, d_hat = self._filter(z_obs[:, :N_S], start)
+        z = np.column_stack((s_hat, integral))
+        n = z.shape[0]
+        if n != self._rows:
+            self._resize(n)
+            start = np.ones(n, dtype=bool)
+        a = np.empty(n)
+        base_l, base_u = self._l[self._in].copy(), self._u[self._in].copy()
+        try:
+            for i in range(n):
+                self._l[self._in], self._u[self._in] = base_l + d_hat[i], base_u + d_hat[i]
+                a_shift, _ = self.solve(i, z[i], bool(start[i]))
+                a[i] = a_shift - d_hat[i]
+        finally:
+            self._l[self._in], self._u[self._in] = base_l, base_u
+        a = np.clip(a, -1.0, 1.0)
+        self._last_action = a.copy()
+        return self.model.k_0 + a * self.model.rudder_authority, integral
+
+    def _gain_repr(self) -> str:
+        return (super()._gain_repr() + f", state_noise={self.state_noise!r}, "
+                f"disturbance_noise={self.disturbance_noise!r}, delay_prior={self.delay_prior!r}")
+
+
+def design(verbose: bool = True) -> dict[str, Any]:
+    """The ``mpc_robust`` entry: the nominal MPC's weights (``optimal_weights.json``, not tuned
+    again: a randomised MPC episode costs about a second, and the tightening and the filter are
+    what change), `KF_DEFAULTS`, κ, and its figures on the robust tuners' held-out seeds."""
+    import time
+
+    import gymnasium as gym
+
+    from .robust import ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, robust_provenance
+    from .rollout import simulate
+    from .tune import TEST_SEEDS
+    from .tune_optimal import default_weights
+
+    t = time.perf_counter()
+    gains = {**default_weights("LinearMPC"), **KF_DEFAULTS}
+    env = gym.make("SupercavDepth-v0", **ROBUST_ENV_KWARGS)
+    model = NominalModel.from_env(env)
+    check = simulate(RobustMPC(model, **gains), env, ROBUST_CHECK_SEEDS).summary()
+    nominal = simulate(RobustMPC(model, **gains), gym.make("SupercavDepth-v0"),
+                       TEST_SEEDS).summary()
+    entry = {"gains": gains, "provenance": {
+        **robust_provenance("python -m baselines.robust_mpc"),
+        "objective": "none (not tuned): the nominal MPC's weights, see baselines.robust_mpc",
+        "search": "none: weights of optimal_weights.json LinearMPC, filter noise KF_DEFAULTS",
+        "kappa": alpha_gain_ratio(model.params),
+        "runtime_s": round(time.perf_counter() - t, 1),
+        "test_randomised": check, "test_nominal": nominal}}
+    if verbose:
+        print(f"mpc_robust {gains}\n  kappa {entry['provenance']['kappa']:.4f}\n"
+              f"  randomised test {check}\n  nominal test {nominal}", flush=True)
+    return {"mpc_robust": entry}
+
+
+if __name__ == "__main__":
+    import sys
+
+    from .robust import write_entries
+
+    write_entries(design())
+    print("wrote mpc_robust to robust_gains.json")
+    sys.exit(0)
+
+
+def linear_controller(ctrl: RobustMPC, delay: int) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]:
+    """(A_k, B_k, C_k, D_k) of the unconstrained law of ``ctrl`` with the delay-``delay`` filter,
+    for `baselines.robust.closed_loop_radius`: the state ξ_j = [x̂_{j−1}, I_{j−1}], the prior
+    A x̂ + B a_{j−1} with a_{j−1} = −K_s ŝ_{j−1} − K_I I_{j−1} − d̂_{j−1} (the QP's first move when
+    no constraint is active, shifted back by d̂), the update x̂_j = (I − LC) prior + L y_j, then
+    I_j = I_{j−1} + Δt e_j and a_j = −K_s ŝ_j − d̂_j − K_I I_j. Constraints, clip and the choice
+    between the two filters left out."""
+    f = ctrl.kf[delay]
+    A, B, C, L = f["A"], f["B"], f["C"], f["L"]
+    n = A.shape[0]
+    K = np.asarray(ctrl.lq.K, dtype=float)[0]
+    dt = ctrl.model.control_period
+    G = np.zeros(n + 1)  # a as a function of [x̂, I]
+    G[:N_S], G[N_S], G[n] = -K[:N_S], -1.0, -K[N_S]
+    prior = np.zeros((n, n + 1))
+    prior[:, :n] = A
+    prior += np.outer(B, G)
+    upd = np.eye(n) - L @ C
+    sign = np.diag([-1.0, 1.0, 1.0, 1.0, 1.0])  # y_kf = [δy, ...] from [e, θ, α, ω_z, k]
+    M = np.zeros((n + 1, n + 1))
+    M[:n] = upd @ prior
+    M[n, n] = 1.0
+    Nm = np.zeros((n + 1, N_S))
+    Nm[:n] = L @ sign
+    Nm[n, 0] = dt  # I_j = I_{j−1} + Δt e_j
+    # the model's deviations are from the nominal trim; the measured θ, α, k deviations likewise
+    return ((M, Nm, (G @ M)[None, :], (G @ Nm)[None, :]),
+            ("depth_error", "theta", "alpha", "omega", "rudder"))
