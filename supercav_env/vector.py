@@ -61,6 +61,9 @@ class SupercavDepthVectorEnv(VectorEnv):
     """
 
     metadata = {"render_modes": [], "render_fps": 50, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    # Also an attribute, as on Gymnasium's SyncVectorEnv and AsyncVectorEnv: libraries read it
+    # there (TorchRL's GymWrapper), and fail on an AttributeError instead of naming the mode.
+    autoreset_mode = AutoresetMode.NEXT_STEP
 
     def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):

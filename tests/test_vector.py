@@ -52,6 +52,7 @@ def test_make_vec_returns_the_native_vector_env() -> None:
     envs = gym.make_vec("SupercavDepth-v0", num_envs=4)
     assert isinstance(envs, SupercavDepthVectorEnv)
     assert envs.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    assert envs.autoreset_mode == gym.vector.AutoresetMode.NEXT_STEP  # as SyncVectorEnv has it
     assert envs.observation_space.shape == (4, 7) and envs.action_space.shape == (4, 1)
     assert envs.single_observation_space == supercav_env.SupercavDepthEnv().observation_space
 
