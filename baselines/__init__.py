@@ -25,7 +25,13 @@ trajectories for the regression test: ``python -m baselines.golden``.
 """
 
 from .controllers import (
-    PI, PID, Controller, NominalModel, RelayAmplitudeWarning, SignSwitchingPID, TrimHold,
+    PI,
+    PID,
+    Controller,
+    NominalModel,
+    RelayAmplitudeWarning,
+    SignSwitchingPID,
+    TrimHold,
 )
 from .hinf import HinfController
 from .lqi import LQI

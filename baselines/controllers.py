@@ -32,8 +32,9 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -70,7 +71,7 @@ class NominalModel:
         return self.params.rudder_authority
 
     @classmethod
-    def from_env(cls, env: Any) -> "NominalModel":
+    def from_env(cls, env: Any) -> NominalModel:
         """The nominal model of a (possibly wrapped) ``SupercavDepthEnv``."""
         base = env.unwrapped
         for name in ("params", "task", "control_period", "decode_observation"):
@@ -113,7 +114,7 @@ class Controller:
         self.model = model
 
     @classmethod
-    def from_env(cls, env: Any, **overrides: Any) -> "Controller":
+    def from_env(cls, env: Any, **overrides: Any) -> Controller:
         """The controller for ``env``'s nominal model with the default gains, any of them
         replaced by keyword (e.g. ``SignSwitchingPID.from_env(env, delta_k=math.radians(1))``)."""
         return cls(NominalModel.from_env(env), **{**cls.default_gains(), **overrides})

@@ -261,7 +261,7 @@ class HinfController(Controller):
         return {k: float(v) for k, v in robust_gains("hinf").items()}
 
     @classmethod
-    def from_env(cls, env: Any, **overrides: Any) -> "HinfController":
+    def from_env(cls, env: Any, **overrides: Any) -> HinfController:
         model = NominalModel.from_env(env)
         check_period(model)
         return cls(model, **{**cls.default_gains(), **overrides})
@@ -292,7 +292,7 @@ class HinfController(Controller):
                          if v != HINF_DEFAULTS[k])
 
 
-def linear_controller(ctrl: "HinfController") -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]:
+def linear_controller(ctrl: HinfController) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]:
     """(A_k, B_k, C_k, D_k) on the measurements ``MEASURED``, for
     `baselines.robust.closed_loop_radius` (the unsaturated law)."""
     return (ctrl.A_k, ctrl.B_k, ctrl.C_k[None, :], ctrl.D_k[None, :]), MEASURED
@@ -305,7 +305,7 @@ EFFORTS = (0.25, 0.5, 1.0)
 """action per metre: k_u of the selection grid."""
 
 
-def corner_radius(ctrl: "HinfController", delays: tuple[int, ...] = (0, 1)) -> float:
+def corner_radius(ctrl: HinfController, delays: tuple[int, ...] = (0, 1)) -> float:
     """Largest closed-loop spectral radius over the nominal vehicle and the corners of the
     randomisation box (`baselines.robust.corner_margin`), for each observation delay."""
     from .robust import corner_margin
@@ -326,8 +326,7 @@ def tune(verbose: bool = True, bandwidths: tuple[float, ...] = BANDWIDTHS,
 
     import gymnasium as gym
 
-    from .robust import (ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS,
-                         robust_provenance)
+    from .robust import ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS, robust_provenance
     from .tune import TEST_SEEDS, evaluate, robust_objective
     from .tune_optimal import Stacked
 

@@ -283,9 +283,9 @@ class LinearMPC(Controller):
         the QP was solved (False: a fallback move, counted)."""
         solver = self._solvers[row]
         z_s = z / self._T
-        l, u = self._l.copy(), self._u.copy()
-        l[:N_Z] = u[:N_Z] = -z_s
-        solver.update(l=l, u=u)
+        lower, upper = self._l.copy(), self._u.copy()
+        lower[:N_Z] = upper[:N_Z] = -z_s
+        solver.update(l=lower, u=upper)
         if start:  # ρ back to its initial value: the episode does not inherit the last one's
             solver.update_settings(rho=self.settings["rho"])
         if start or not self._warm[row]:
@@ -301,8 +301,8 @@ class LinearMPC(Controller):
         self._warm[row] = False  # the failed iterate is no warm start
         if self.relax_steps:  # the α constraints of the first steps released, same workspace
             n_x, n_rel = N_Z * (self.horizon + 1), self.relax_steps * self.intersample
-            l[n_x:n_x + n_rel], u[n_x:n_x + n_rel] = -np.inf, np.inf
-            solver.update(l=l, u=u)
+            lower[n_x:n_x + n_rel], upper[n_x:n_x + n_rel] = -np.inf, np.inf
+            solver.update(l=lower, u=upper)
             solver.warm_start(x=self._cold_start(z_s), y=np.zeros(self.n_constraints))
             res = self._solve_and_keep(row, solver)
             if res.info.status == "solved":

@@ -133,7 +133,7 @@ class RobustPID(PID):
         return {k: float(v) for k, v in robust_gains(cls.design_name).items()}
 
     @classmethod
-    def from_env(cls, env: Any, **overrides: Any) -> "RobustPID":
+    def from_env(cls, env: Any, **overrides: Any) -> RobustPID:
         model = NominalModel.from_env(env)
         check_period(model)
         return cls(model, **{**cls.default_gains(), **overrides})
@@ -149,7 +149,7 @@ class RobustLQI(LQI):
         return {k: float(v) for k, v in robust_gains(cls.design_name).items()}
 
     @classmethod
-    def from_env(cls, env: Any, **overrides: Any) -> "RobustLQI":
+    def from_env(cls, env: Any, **overrides: Any) -> RobustLQI:
         model = NominalModel.from_env(env)
         check_period(model)
         return cls(model, **{**cls.default_gains(), **overrides})

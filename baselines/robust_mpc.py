@@ -35,7 +35,8 @@ The measurement noise covariance is the largest noise of the ranges
 (action units per step on d). Which delay applies is decided per episode from the innovations
 (multiple-model estimation, Magill, IEEE TAC 10(4), 1965): the log-likelihood
 −½ (ν' S⁻¹ ν + log det S) of each filter is summed from the episode start (the delay-1 filter
-with a head start ``delay_prior``) and the filter with the larger sum gives the state. The MPC then plans from ẑ = [ŝ_j, I_j] (I the controller's integral
+with a head start ``delay_prior``) and the filter with the larger sum gives the state. The MPC then
+plans from ẑ = [ŝ_j, I_j] (I the controller's integral
 of the observed depth error, as in `LinearMPC`) with the input shifted by the disturbance:
 a' = a + d̂ enters the nominal QP, whose bounds become −1 + d̂ ≤ a' ≤ 1 + d̂ and whose cost R
 weighs a' (the move that cancels the estimated disturbance costs nothing); the applied action is
@@ -191,7 +192,7 @@ class RobustMPC(LinearMPC):
         return robust_gains("mpc_robust")
 
     @classmethod
-    def from_env(cls, env: Any, **overrides: Any) -> "RobustMPC":
+    def from_env(cls, env: Any, **overrides: Any) -> RobustMPC:
         model = NominalModel.from_env(env)
         check_period(model, DESIGN_PERIOD)
         return cls(model, **{**cls.default_gains(), **overrides})

@@ -22,10 +22,10 @@ Metrics (per episode, `Rollout.metrics`):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
-from collections.abc import Iterator
-from typing import Any, Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import gymnasium as gym
 import numpy as np

@@ -35,7 +35,8 @@ import math
 import sys
 import time
 import warnings
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -253,7 +254,8 @@ def tune(verbose: bool = True) -> dict[str, Any]:
     pid_test = evaluate(build_pid, env, [pid], TEST_SEEDS)[0]
     table["PID"] = {"gains": pid, "provenance": {
         **common, "search": f"{n_pid} gain sets: 11x9x7 grid, k_p x2^(-2..8), t_d "
-        f"x2^(-2..6), k_i x4^(-3..3) of docs/model.md 5's linear design, then 5x5x5 (x{REFINE}, x{REFINE}, x2) about the best",
+        f"x2^(-2..6), k_i x4^(-3..3) of docs/model.md 5's linear design, then 5x5x5 "
+        f"(x{REFINE}, x{REFINE}, x2) about the best",
         "runtime_s": round(time.perf_counter() - t, 1), "train": pid_train, "test": pid_test}}
     if verbose:
         print(f"PID {pid}\n  train {pid_train}\n  test  {pid_test}", flush=True)
@@ -341,8 +343,7 @@ def tune_robust(verbose: bool = True, axes: dict[str, np.ndarray] | None = None,
     """`RobustPID`: the PID's search on the randomised vehicles with the robust objective
     (`baselines.robust`); ``nominal_ratio`` adds `nominal_constraint` at that ratio. Returns
     {"pid_robust": entry}."""
-    from .robust import (ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS,
-                         robust_provenance)
+    from .robust import ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS, robust_provenance
 
     t = time.perf_counter()
     seeds = ROBUST_TRAIN_SEEDS if seeds is None else tuple(seeds)
@@ -369,7 +370,8 @@ def tune_robust(verbose: bool = True, axes: dict[str, np.ndarray] | None = None,
                   f"k_p {[round(float(x), 6) for x in axes['k_p']]}, t_d "
                   f"{[round(float(x), 6) for x in axes['t_d']]}, k_i "
                   f"{[round(float(x), 8) for x in axes['k_i']]} (ROBUST_PID_EXPONENTS of "
-                  f"model.md 5's linear design), then {n_fine}x{n_fine}x{n_fine} (x{REFINE}, x{REFINE}, x2) about "
+                  f"model.md 5's linear design), then {n_fine}x{n_fine}x{n_fine} "
+                  f"(x{REFINE}, x{REFINE}, x2) about "
                   f"the best",
         "train_seeds_used": f"{seeds[0]}..{seeds[-1]} ({len(seeds)} randomised)",
         "corner_constraint": CORNER_NOTE,

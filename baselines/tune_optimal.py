@@ -108,7 +108,7 @@ def _builder(cls: type, model: NominalModel, block: int, fixed: dict[str, Any] |
 def tune(verbose: bool = True) -> dict[str, Any]:
     """Run both searches; returns the table that `main` writes to ``optimal_weights.json``."""
     from .lqi import LQI
-    from .mpc import LinearMPC, MPC_DEFAULTS
+    from .mpc import MPC_DEFAULTS, LinearMPC
 
     t0 = time.perf_counter()
     env = gym.make("SupercavDepth-v0")
@@ -171,10 +171,16 @@ def tune_robust(verbose: bool = True, axes: dict[str, np.ndarray] | None = None,
     (`baselines.robust`); ``nominal_ratio`` adds `baselines.tune.nominal_constraint`. Returns
     {"lqi_robust": entry}."""
     from .lqi import LQI
-    from .robust import (ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS,
-                         robust_provenance)
-    from .tune import (CORNER_NOTE, ROBUST_N_FINE, both, frontier, nominal_constraint,
-                       nominal_note, robust_objective)
+    from .robust import ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS, robust_provenance
+    from .tune import (
+        CORNER_NOTE,
+        ROBUST_N_FINE,
+        both,
+        frontier,
+        nominal_constraint,
+        nominal_note,
+        robust_objective,
+    )
 
     t = time.perf_counter()
     seeds = ROBUST_TRAIN_SEEDS if seeds is None else tuple(seeds)

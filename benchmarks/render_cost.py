@@ -4,7 +4,8 @@
 
 Runs seeded episodes under the tuned PID (`baselines.PID`), calling ``env.render()`` after every
 reset and step, and times each ``render()`` call alone (wall clock, ``time.perf_counter``, and
-the thread's CPU time, ``time.thread_time``). Prints the median, p99 and max per frame in ms, and the extra cost per step of the history the env feeds the
+the thread's CPU time, ``time.thread_time``). Prints the median, p99 and max per frame in ms, and
+the extra cost per step of the history the env feeds the
 renderer (``step`` with ``render_mode="rgb_array"`` against ``render_mode=None``, no ``render``
 call). Exits with status 1 if the median exceeds ``--budget-ms`` (default 5 ms). On a shared
 machine the p99 carries the other jobs' noise; the median is the figure to compare.

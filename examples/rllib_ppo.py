@@ -19,7 +19,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 ENV_ID = "SupercavDepth-v0"
 ENV_NAME = "supercav_depth"

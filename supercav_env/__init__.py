@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-
 from .env import SupercavDepthEnv
 from .params import VehicleParams
 from .registration import ENV_ID, ENV_KWARGS, SCENARIO_IDS, register_envs

@@ -24,9 +24,10 @@ import argparse
 import functools
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple, Sequence
+from typing import NamedTuple
 
 import control
 import numpy as np
@@ -538,7 +539,7 @@ def _label_bode(cplt: control.ControlPlot, magnitude: str, lp: LoopProperties) -
         ax.grid(True, which="both", alpha=0.3)
 
 
-def _locus(ax: "object", sys: control.TransferFunction, gains: np.ndarray,
+def _locus(ax: object, sys: control.TransferFunction, gains: np.ndarray,
            xlim: tuple[float, float], ylim: tuple[float, float], title: str) -> None:
     """``control.root_locus_plot`` of 1 + K·sys on ``ax`` with the imaginary axis and labels."""
     control.root_locus_plot(sys, gains=gains, ax=ax, xlim=xlim, ylim=ylim, legend_loc=False)
@@ -547,7 +548,7 @@ def _locus(ax: "object", sys: control.TransferFunction, gains: np.ndarray,
     _label_locus(ax, title)
 
 
-def _label_locus(ax: "object", title: str) -> None:
+def _label_locus(ax: object, title: str) -> None:
     ax.set_xlabel("real part (1/s)")
     ax.set_ylabel("imaginary part (rad/s)")
     ax.set_title(title, fontsize=10)
@@ -567,7 +568,7 @@ def write_figures(out: str | Path, params: VehicleParams | None = None) -> list[
     written: list[Path] = []
     plt.rcParams.update({"font.size": 9, "figure.dpi": 100})
 
-    def save(fig: "object", name: str) -> None:
+    def save(fig: object, name: str) -> None:
         path = out / name
         fig.savefig(path, dpi=120, bbox_inches="tight")
         plt.close(fig)

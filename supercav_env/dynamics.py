@@ -34,20 +34,31 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Union
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
 
 from .kernels import (  # noqa: F401  (the state layout is this module's public vocabulary too)
-    ALPHA, EQUILIBRIUM, FIRST_SAMPLE, N_STATE, OMEGA, RUDDER, SPEED, STATE_NAMES, THETA, WEIGHT, Y,
-    StepMatrices, step_physics,
+    ALPHA,
+    EQUILIBRIUM,
+    FIRST_SAMPLE,
+    N_STATE,
+    OMEGA,
+    RUDDER,
+    SPEED,
+    STATE_NAMES,
+    THETA,
+    WEIGHT,
+    StepMatrices,
+    Y,
+    step_physics,
 )
 
 if TYPE_CHECKING:  # the functions here read a VehicleParams' fields; params imports this module
     from .params import VehicleParams
 
-ArrayLike = Union[float, np.ndarray]
+ArrayLike = float | np.ndarray
 
 
 MAX_SUBSTEP = 1e-3

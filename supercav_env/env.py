@@ -11,14 +11,21 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from . import dynamics
+from . import dynamics, kernels
 from .dynamics import N_STATE, Plant
 from .params import (
-    EPISODE_TIME, MAX_EPISODE_STEPS, OBSERVATION_BOUND, SCENARIOS, TARGET_DEPTH,
-    CONTROL_PERIOD, RandomizationRanges, RewardWeights, StartDistribution, VehicleParams,
+    CONTROL_PERIOD,
+    EPISODE_TIME,
+    MAX_EPISODE_STEPS,
+    OBSERVATION_BOUND,
+    SCENARIOS,
+    TARGET_DEPTH,
+    RandomizationRanges,
+    RewardWeights,
+    StartDistribution,
+    VehicleParams,
     scenario_params,
 )
-from . import kernels
 from .task import N_INFO_ROWS, OBSERVATION_NAMES, Task, steps_for
 
 STATE_OPTION_KEYS = ("depth", "theta", "alpha", "omega", "rudder")
@@ -165,7 +172,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     | `params`                   | VehicleParams | `VehicleParams()`| the vehicle (docs/model.md §4)       |
     | `scenario`                 | str           | `"nominal"`      | "nominal", "booster" or "paper" |
     | `control_period`           | float, s      | 0.02 (paper 0.24)| zero-order-hold period          |
-    | `episode_time`             | float, s      | 4.0              | truncation time (at most 10⁶ control periods) |
+    | `episode_time`             | float, s      | 4.0              | truncation (≤ 10⁶ periods)      |
     | `target_depth`             | float, m, or schedule | 2.0      | depth to hold, or ((t s, h m), ...) |
     | `terminate_on_alpha_limit` | bool          | True             | end at |α| > α_S                |
     | `observation_noise`        | float         | 0.0              | std of noise on scaled obs      |

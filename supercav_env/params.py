@@ -189,7 +189,7 @@ class VehicleParams:
         """rad/s: limit-to-limit (2 k_auth) in t_conv, for ``servo="rate_limit"``."""
         return 2.0 * self.rudder_authority / self.rudder_conversion_time
 
-    def replace(self, **changes: object) -> "VehicleParams":
+    def replace(self, **changes: object) -> VehicleParams:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
@@ -373,7 +373,7 @@ class RandomizationRanges:
                                  f"got {value!r}")
 
     @classmethod
-    def from_argument(cls, value: object) -> "RandomizationRanges | None":
+    def from_argument(cls, value: object) -> RandomizationRanges | None:
         """The ranges for the env's ``domain_randomization`` argument: False/None (off), True
         (these defaults) or a dict overriding some fields."""
         if value is None or value is False:
@@ -391,7 +391,7 @@ class RandomizationRanges:
             return cls(**value)
         raise TypeError(f"domain_randomization must be a bool or a dict of ranges, got {value!r}")
 
-    def draw(self, nominal: VehicleParams, rng: "object") -> tuple[VehicleParams, float, int]:
+    def draw(self, nominal: VehicleParams, rng: object) -> tuple[VehicleParams, float, int]:
         """One episode's vehicle, extra noise std and delay, drawn from ``rng`` (a numpy
         Generator) in a fixed order. Draws that give an infeasible trim are drawn again."""
         for _ in range(100):

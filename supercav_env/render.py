@@ -390,7 +390,7 @@ class SupercavRenderer:
         self._clock: Any = None
 
     @classmethod
-    def from_env(cls, env: Any, width: int = WIDTH, height: int = HEIGHT) -> "SupercavRenderer":
+    def from_env(cls, env: Any, width: int = WIDTH, height: int = HEIGHT) -> SupercavRenderer:
         """The renderer of a `SupercavDepthEnv` (its nominal params, trim, task and mode)."""
         return cls(env.params, env.task.k_0, env.target_depth, env.episode_time,
                    env.control_period, env.render_mode, env.metadata["render_fps"],

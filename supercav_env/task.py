@@ -181,7 +181,8 @@ class Task:
         the surface); depth_limit: the depth leaves target ± DEPTH_BAND.
 
         Returns (obs (N, 7) float32 (a transposed (7, N) array), reward (N,), terminated (N,),
-        truncated (N,), cause (N,), info (N_INFO_ROWS, N) float64: the rows COMPUTED_INFOS then REWARD_TERMS, one fresh
+        truncated (N,), cause (N,), info (N_INFO_ROWS, N) float64: the rows COMPUTED_INFOS then
+        REWARD_TERMS, one fresh
         array; the STATE_INFOS are the rows of ``state``).
         A non-finite state raises FloatingPointError.
         """

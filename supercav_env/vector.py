@@ -11,10 +11,15 @@ from gymnasium.vector.utils import batch_space
 
 from .dynamics import ALPHA, N_STATE, RUDDER, Y, weight
 from .env import SupercavDepthEnv, start_state
-from .params import OBSERVATION_BOUND
 from .kernels import draw_starts, step_batch
+from .params import OBSERVATION_BOUND
 from .task import (
-    COMPUTED_INFOS, INFO_ROWS, N_INFO_ROWS, OBSERVATION_NAMES, REWARD_TERMS, STATE_INFOS,
+    COMPUTED_INFOS,
+    INFO_ROWS,
+    N_INFO_ROWS,
+    OBSERVATION_NAMES,
+    REWARD_TERMS,
+    STATE_INFOS,
 )
 
 _BLOCK = 64  # starts drawn ahead per vehicle (see _start_draws)
@@ -387,7 +392,8 @@ class SupercavDepthVectorEnv(VectorEnv):
         info, reward = np.empty((N_INFO_ROWS, m)), np.empty(m)
         terminated, truncated = np.empty(m, dtype=np.bool_), np.empty(m, dtype=np.bool_)
         exhausted = step_batch(self._state, a, self._prev_done, self._buffer, self._cursor,
-                               self._start_consts, *plant.matrices, self.params.alpha_limit, self._rate, self._target_full,
+                               self._start_consts, *plant.matrices, self.params.alpha_limit,
+                               self._rate, self._target_full,
                                self.task.consts, self._integral, self._prev_action, self._steps,
                                new, self._peak, obs, info, terminated, truncated, cause, reward,
                                self._clipped, self._exhausted)

@@ -15,7 +15,11 @@ import pytest
 
 from supercav_env import analysis, dynamics
 from supercav_env.params import (
-    BOOSTER_WEIGHT_RATE, CONTROL_PERIOD, DEG, PAPER_CONTROL_PERIOD, VehicleParams,
+    BOOSTER_WEIGHT_RATE,
+    CONTROL_PERIOD,
+    DEG,
+    PAPER_CONTROL_PERIOD,
+    VehicleParams,
 )
 
 RTOL = 0.01  # docs/model.md §5: "tolerance about 1 % unless noted"
@@ -329,7 +333,7 @@ def test_summary_rows_all_hold(params: VehicleParams) -> None:
     assert "**no**" not in table
 
 
-def test_command_line_writes_figures_and_summary(tmp_path: "object") -> None:
+def test_command_line_writes_figures_and_summary(tmp_path: object) -> None:
     import matplotlib.image
 
     analysis.main(["--out", str(tmp_path)])

@@ -16,12 +16,17 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from supercav_env import ENV_ID
 from baselines import (
-    PI, PID, NominalModel, RelayAmplitudeWarning, SignSwitchingPID, TrimHold,
+    PI,
+    PID,
+    NominalModel,
+    RelayAmplitudeWarning,
+    SignSwitchingPID,
+    TrimHold,
+    golden,
 )
-from baselines import golden
 from baselines.rollout import run_episodes, simulate
+from supercav_env import ENV_ID
 from supercav_env.params import VehicleParams
 
 DEG = math.pi / 180.0

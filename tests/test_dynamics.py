@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from supercav_env import dynamics, kernels
-from supercav_env.dynamics import ALPHA, RUDDER, WEIGHT, Y, Plant
+from supercav_env.dynamics import ALPHA, RUDDER, WEIGHT, Plant, Y
 from supercav_env.params import DEG, VehicleParams
 
 

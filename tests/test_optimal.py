@@ -16,11 +16,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from supercav_env import ENV_ID
 from baselines import LQI, PID, LinearMPC, SignSwitchingPID
 from baselines.lqi import lq_weights
 from baselines.rollout import run_episodes
-from supercav_env import analysis
+from supercav_env import ENV_ID, analysis
 
 N_EPISODES = 100
 

@@ -7,7 +7,10 @@ import math
 import pytest
 
 from supercav_env.params import (
-    DEG, VehicleParams, rocket_weight_rate, water_ramjet_weight_rate,
+    DEG,
+    VehicleParams,
+    rocket_weight_rate,
+    water_ramjet_weight_rate,
 )
 
 

@@ -12,8 +12,18 @@ import pytest
 import supercav_env  # noqa: F401  (registers the id)
 from supercav_env import SupercavDepthEnv, VehicleParams
 from supercav_env.render import (
-    ALPHA_OK, ALPHA_RED, ALPHA_WARN, CAVITY, WETTED, SupercavRenderer, cavity_radius, cavity_size,
-    cg_from_nose, polygon_mask, strip, text_mask,
+    ALPHA_OK,
+    ALPHA_RED,
+    ALPHA_WARN,
+    CAVITY,
+    WETTED,
+    SupercavRenderer,
+    cavity_radius,
+    cavity_size,
+    cg_from_nose,
+    polygon_mask,
+    strip,
+    text_mask,
 )
 
 

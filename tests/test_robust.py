@@ -16,13 +16,18 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from supercav_env import ENV_ID
 from baselines import DesignPeriodError, HinfController, RobustLQI, RobustMPC, RobustPID
 from baselines.controllers import NominalModel
-from baselines.robust import (ALPHA_LIMIT_PENALTY, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS,
-                              corner_margin, corner_params, lqi_linear, pid_linear)
-
-
+from baselines.robust import (
+    ALPHA_LIMIT_PENALTY,
+    ROBUST_ENV_KWARGS,
+    ROBUST_TRAIN_SEEDS,
+    corner_margin,
+    corner_params,
+    lqi_linear,
+    pid_linear,
+)
+from supercav_env import ENV_ID
 
 
 @pytest.fixture(scope="module")

@@ -350,7 +350,7 @@ def test_small_sweep_with_a_retried_failure(tmp_path, capsys, monkeypatch):
     exp = out / "sweep"
     trials = _trial_dirs(exp)
     assert sorted(trials) == sorted(sweep.trial_name(**t) for t in spec.trials())
-    for name, path in trials.items():
+    for path in trials.values():
         assert (path / "run" / "model.zip").is_file() and (path / "evaluation.json").is_file()
         checkpoints = sorted(path.glob("checkpoint_*"))
         assert 1 <= len(checkpoints) <= 2  # CheckpointConfig(num_to_keep=2)

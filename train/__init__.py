@@ -18,12 +18,20 @@ Modules: `train.config` (rl-zoo3 hyperparameters, env kwargs), `train.training` 
 
 from __future__ import annotations
 
-from .evaluation import METRIC_NAMES, Evaluation, Trajectories, episode_metrics, evaluate, \
-    run_trajectories, summarize
+from .evaluation import (
+    METRIC_NAMES,
+    Evaluation,
+    Trajectories,
+    episode_metrics,
+    evaluate,
+    run_trajectories,
+    summarize,
+)
 from .policies import POLICY_SPECS, SB3Policy, load_policy
 
 __all__ = [
-    "METRIC_NAMES", "POLICY_SPECS", "Evaluation", "SB3Policy", "Trajectories", "episode_metrics", "evaluate", "load_policy", "run_trajectories", "summarize", "train",
+    "METRIC_NAMES", "POLICY_SPECS", "Evaluation", "SB3Policy", "Trajectories", "episode_metrics",
+    "evaluate", "load_policy", "run_trajectories", "summarize", "train",
 ]
 
 

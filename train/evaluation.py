@@ -46,7 +46,6 @@ import numpy as np
 from baselines.rollout import ended_by, lockstep, switches
 from supercav_env import ENV_ID
 
-
 METRIC_NAMES = (
     "rms_depth_error", "final_abs_depth_error", "worst_alpha_ratio", "alpha_limit_rate",
     "broach_rate", "depth_limit_rate", "rudder_tv_per_s", "switches_per_s", "mean_return",

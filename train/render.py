@@ -9,8 +9,8 @@ name of the registry (and ``ppo=PATH``) works.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import gymnasium as gym
 
