@@ -13,11 +13,11 @@ import yaml
 
 import supercav_env  # noqa: F401
 import train
+from supercav_env.params import RewardWeights, VehicleParams
 from train.benchmark import SCENARIOS, markdown_table, run_benchmark, write_outputs
 from train.config import build_env_kwargs, parse_env_kwargs, parse_hyperparams, plain_env_kwargs
 from train.evaluation import Trajectories, episode_metrics, summarize
 from train.policies import AGENTS_DIR, POLICY_SPECS, SB3Policy
-from supercav_env.params import RewardWeights, VehicleParams
 
 ALPHA_S = math.radians(1.5)  # α_S of the default vehicle, rad
 
@@ -278,16 +278,31 @@ def test_booster_scenario_is_the_papers_ramp():
 # --- long runs ------------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_shipped_ppo_beats_pid_from_scratch(tmp_path):
-    """Train PPO as the shipped agent was trained (``python -m train ppo --seed 0``, 3M steps,
-    about 9 min on 2 cores, see train/agents/README.md); the result must end no episode by the
-    α-limit and beat the tuned PID's RMS depth error on seeds 0..99, nominal and randomised
-    (measured: 0.0296 against 0.0303 m, 0.0564 against 0.0761 m, no α-limit ending)."""
+    """Train PPO with the shipped recipe (``python -m train ppo --seed 0``); the result must end no
+    episode by the α-limit and beat the tuned PID's RMS depth error on validation episodes
+    (seeds 5000..5099, which no training, tuning or benchmark run uses), nominal and randomised."""
     run = train.train("ppo", seed=0, out=tmp_path / "ppo", progress_bar=False)
     for kwargs in ({}, {"domain_randomization": True}):
-        ppo = train.evaluate(f"ppo={run}", episodes=100, seed=0, env_kwargs=kwargs)
-        pid = train.evaluate("pid", episodes=100, seed=0, env_kwargs=kwargs)
+        ppo = train.evaluate(f"ppo={run}", episodes=100, seed=5000, env_kwargs=kwargs)
+        pid = train.evaluate("pid", episodes=100, seed=5000, env_kwargs=kwargs)
         assert ppo["alpha_limit_rate_mean"] == 0.0
         assert ppo["rms_depth_error_mean"] < pid["rms_depth_error_mean"]
+
+
+@pytest.mark.slow
+def test_a_short_recipe_run_learns(tmp_path):
+    """300k steps of the shipped PPO recipe (its YAML, the learning rate decaying over the short
+    run): on validation episodes 5000..5049 the deterministic policy must hold depth within
+    0.08 m RMS with no α-limit ending, where holding the trim rudder drifts beyond 0.15 m (the
+    weight falls and only a controller that integrates holds depth). The bar leaves room for
+    seeds and last bits: this run gave 0.043 m, trim_hold 0.230 m."""
+    run = train.train("ppo", timesteps=300_000, seed=0, out=tmp_path / "ppo",
+                      progress_bar=False)
+    learned = train.evaluate(f"ppo={run}", episodes=50, seed=5000)
+    trim = train.evaluate("trim_hold", episodes=50, seed=5000)
+    assert trim["rms_depth_error_mean"] > 0.15
+    assert learned["alpha_limit_rate_mean"] == 0.0
+    assert learned["rms_depth_error_mean"] < 0.08
 
 
 def test_native_vector_env_trains(tmp_path):
@@ -348,3 +363,55 @@ def test_fresh_info_dummy_vec_env_equals_sb3s_dummy_vec_env() -> None:
         ended += int(d1.sum())
     assert ended >= 5
     assert all(data_equivalence(a, b) for a, b in zip(handed_out, kept))
+
+
+def test_nominal_fraction_mixes_nominal_and_randomised_envs(tmp_path):
+    """nominal_fraction: the first ⌊f·n⌋ training envs run the nominal vehicle, the others the
+    randomised ones, in one VecEnv seeded as one of that size."""
+    from train.training import make_vec_env
+    venv = make_vec_env(4, {"domain_randomization": True}, seed=7, nominal_envs=2)
+    assert venv.num_envs == 4
+    parts = venv.venv.parts
+    assert [p.num_envs for p in parts] == [2, 2]
+    obs = venv.reset()
+    nominal = gym.make("SupercavDepth-v0")
+    randomised = gym.make("SupercavDepth-v0", domain_randomization=True)
+    for i, env in ((0, nominal), (1, nominal), (2, randomised), (3, randomised)):
+        np.testing.assert_array_equal(obs[i], env.reset(seed=7 + i)[0])
+    assert not np.array_equal(obs[2], nominal.reset(seed=9)[0])
+    assert obs.shape == (4, 7)
+    obs, rewards, dones, infos = venv.step(np.zeros((4, 1), dtype=np.float32))
+    assert obs.shape == (4, 7) and rewards.shape == (4,) and len(infos) == 4
+    with pytest.raises(ValueError, match="nominal_fraction"):
+        parse_hyperparams({"n_timesteps": 10, "nominal_fraction": 1.5,
+                           "env_kwargs": {"domain_randomization": True}})
+    with pytest.raises(ValueError, match="domain_randomization"):
+        parse_hyperparams({"n_timesteps": 10, "nominal_fraction": 0.5})
+    assert parse_hyperparams({"n_timesteps": 10, "n_envs": 5, "nominal_fraction": 0.5,
+                              "env_kwargs": {"domain_randomization": True}}).nominal_envs == 2
+
+
+def test_across_seeds_pairs_each_seed_with_the_pid(tmp_path, tiny_run):
+    """run_across_seeds finds seeds/{algo}_s{seed} folders, pairs each with the PID on the same
+    episodes and reports the mean over seeds, its t-interval and the worst seed."""
+    import shutil
+
+    from train.benchmark import run_across_seeds, seed_agents, seeds_table
+    for s in (3, 11):
+        shutil.copytree(tiny_run, tmp_path / f"ppo_s{s}")
+    (tmp_path / "ppo_s9").mkdir()  # no model: not an agent
+    assert [s for s, _ in seed_agents("ppo", 0.02, tmp_path)] == [3, 11]
+    assert seed_agents("ppo", 0.24, tmp_path) == []
+    rows = run_across_seeds(["ppo", "sac"], ["nominal"], episodes=3, seeds_dir=tmp_path)
+    assert len(rows) == 1
+    row = rows[0]
+    assert row["seeds"] == [3, 11] and row["n_seeds"] == 2
+    pid = train.evaluate("pid", episodes=3, seed=0)
+    ppo = train.evaluate(f"ppo={tiny_run}", episodes=3, seed=0)
+    assert row["reference_rms"] == pytest.approx(pid["rms_depth_error_mean"])
+    assert row["per_seed"][0]["rms"] == pytest.approx(ppo["rms_depth_error_mean"])
+    assert row["per_seed"][0]["diff"] == pytest.approx(
+        ppo["rms_depth_error_mean"] - pid["rms_depth_error_mean"])
+    assert row["rms_ci95"] == 0.0  # two identical agents
+    assert row["worst_rms"] == pytest.approx(row["rms_mean"])
+    assert "| nominal | ppo | 3,11 |" in seeds_table(rows)

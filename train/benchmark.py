@@ -31,8 +31,9 @@ import csv
 import json
 import math
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -40,7 +41,7 @@ import numpy as np
 from supercav_env import ENV_ID, ENV_KWARGS, SCENARIO_IDS
 
 from .evaluation import METRIC_NAMES, Evaluation, evaluate
-from .policies import POLICY_SPECS, load_policy
+from .policies import AGENTS_DIR, POLICY_SPECS, SHIPPED, load_agent, load_policy
 
 BENCHMARK_POLICIES = POLICY_SPECS
 """Controllers of the standard benchmark, in table order (``--policy`` replaces this list)."""
@@ -226,11 +227,146 @@ def plot(results: dict[str, dict[str, Evaluation]], out: Path) -> dict[str, Path
     return paths
 
 
+# --- across training seeds -----------------------------------------------------------------------
+SEEDS_DIR = AGENTS_DIR / "seeds"
+"""Agents of each shipped recipe, one per training seed: ``seeds/{algo}_s{seed}/`` (20 ms) and
+``seeds/{algo}_{ms}ms_s{seed}/`` (another control period), trimmed run folders as the shipped
+agents'. The benchmark evaluates them; it never trains."""
+SEED_REFERENCE = "pid"
+"""The controller each seed's agent is paired against (per episode, RMS depth error)."""
+
+
+def seed_agents(algo: str, control_period: float, seeds_dir: str | Path = SEEDS_DIR
+                ) -> list[tuple[int, Path]]:
+    """(training seed, folder) of the per-seed agents of ``algo`` trained at ``control_period``
+    (s), in seed order."""
+    import re
+
+    from supercav_env.params import CONTROL_PERIOD
+
+    from .policies import _training_period
+    seeds_dir = Path(seeds_dir)
+    tag = algo if abs(control_period - CONTROL_PERIOD) < 1e-12 \
+        else f"{algo}_{round(control_period * 1000)}ms"
+    found = []
+    for folder in seeds_dir.glob(f"{tag}_s*") if seeds_dir.is_dir() else []:
+        match = re.fullmatch(rf"{re.escape(tag)}_s(\d+)", folder.name)
+        if match and (folder / "model.zip").is_file() \
+                and abs(_training_period(folder) - control_period) < 1e-12:
+            found.append((int(match[1]), folder))
+    return sorted(found)
+
+
+def paired_difference(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """Mean and 95 % half-width (normal, 1.96 σ/√n) of the per-episode difference a − b."""
+    from .evaluation import CI95_Z
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return float(d.mean()), CI95_Z * float(d.std()) / math.sqrt(d.size)
+
+
+def run_across_seeds(
+    algos: Sequence[str] = SHIPPED,
+    scenarios: Sequence[str] | None = None,
+    episodes: int = BENCHMARK_EPISODES,
+    seed: int = BENCHMARK_SEED,
+    results: dict[str, dict[str, Evaluation]] | None = None,
+    seeds_dir: str | Path = SEEDS_DIR,
+) -> list[dict[str, Any]]:
+    """For each scenario and algorithm with per-seed agents (`seed_agents`, at the scenario's
+    control period): each seed's benchmark mean RMS depth error, its paired difference against
+    `SEED_REFERENCE` over the same episodes, its α-limit endings; and over seeds the mean with
+    its 95 % Student-t interval (`train.sweep.seed_interval`) and the worst seed.
+
+    ``results`` (`run_benchmark`'s) supplies the reference's and the shipped agent's evaluations
+    where it has them (same episodes), so they are not run twice.
+    """
+    from .sweep import seed_interval
+
+    scenarios = list(SCENARIOS) if scenarios is None else list(scenarios)
+    rows = []
+    for scenario in scenarios:
+        kwargs = scenario_kwargs(scenario)
+        period = float(gym.make(ENV_ID, **kwargs).unwrapped.control_period)
+        have = (results or {}).get(scenario, {})
+        reference = have.get(SEED_REFERENCE)
+        for algo in algos:
+            agents = seed_agents(algo, period, seeds_dir)
+            if not agents:
+                continue
+            if reference is None:
+                reference = evaluate(SEED_REFERENCE, episodes, seed, kwargs)
+            ref_rms = reference.metrics["rms_depth_error"]
+            per_seed = []
+            for train_seed, folder in agents:
+                ev = evaluate(load_agent(algo, folder, gym.make(ENV_ID, **kwargs)), episodes,
+                              seed, kwargs)
+                rms = ev.metrics["rms_depth_error"]
+                diff, half = paired_difference(rms, ref_rms)
+                endings = int(np.sum(ev.metrics["alpha_limit_rate"]))
+                per_seed.append({"seed": train_seed, "rms": float(rms.mean()), "diff": diff,
+                                 "diff_ci95": half, "alpha_endings": endings,
+                                 "wins": bool(diff + half < 0 and endings == 0)})
+            rms_mean, rms_half, _, _ = seed_interval([p["rms"] for p in per_seed])
+            diff_mean, diff_half, _, _ = seed_interval([p["diff"] for p in per_seed])
+            worst = max(per_seed, key=lambda p: p["rms"])
+            shipped = have.get(algo)
+            rows.append({
+                "scenario": scenario, "controller": algo, "reference": SEED_REFERENCE,
+                "episodes": episodes, "episode_seeds": f"{seed}..{seed + episodes - 1}",
+                "n_seeds": len(per_seed), "seeds": [p["seed"] for p in per_seed],
+                "rms_mean": rms_mean, "rms_ci95": rms_half,
+                "worst_seed": worst["seed"], "worst_rms": worst["rms"],
+                "diff_mean": diff_mean, "diff_ci95": diff_half,
+                "reference_rms": float(ref_rms.mean()),
+                "seeds_winning": sum(p["wins"] for p in per_seed),
+                "alpha_endings": sum(p["alpha_endings"] for p in per_seed),
+                "shipped_rms": None if shipped is None
+                else float(shipped.summary["rms_depth_error_mean"]),
+                "per_seed": per_seed,
+            })
+    return rows
+
+
+def seeds_table(rows: Sequence[dict[str, Any]]) -> str:
+    """Markdown: per scenario and algorithm, the RMS depth error over training seeds."""
+    head = ["scenario", "controller", "seeds", "RMS (m), mean over seeds ± 95 % t",
+            "worst seed: RMS (m)", "shipped agent: RMS (m)",
+            "RMS − PID (m), mean over seeds ± 95 % t",
+            "seeds beating PID (paired 95 %, no α-limit ending)", "α-limit endings, all seeds"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        shipped = "-" if r["shipped_rms"] is None else f"{r['shipped_rms']:.4f}"
+        lines.append("| " + " | ".join([
+            r["scenario"], r["controller"], ",".join(map(str, r["seeds"])),
+            f"{r['rms_mean']:.4f} ± {r['rms_ci95']:.4f}",
+            f"s{r['worst_seed']}: {r['worst_rms']:.4f}", shipped,
+            f"{r['diff_mean']:+.4f} ± {r['diff_ci95']:.4f}",
+            f"{r['seeds_winning']} of {r['n_seeds']}", str(r["alpha_endings"])]) + " |")
+    return "\n".join(lines)
+
+
+def per_seed_table(rows: Sequence[dict[str, Any]]) -> str:
+    """Markdown: one line per scenario, algorithm and training seed."""
+    head = ["scenario", "controller", "training seed", "RMS (m)", "RMS − PID (m) ± 95 %",
+            "α-limit endings", "beats PID"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        for p in r["per_seed"]:
+            lines.append("| " + " | ".join([
+                r["scenario"], r["controller"], str(p["seed"]), f"{p['rms']:.4f}",
+                f"{p['diff']:+.4f} ± {p['diff_ci95']:.4f}", str(p["alpha_endings"]),
+                "yes" if p["wins"] else "no"]) + " |")
+    return "\n".join(lines)
+
+
 def benchmark(out: str | Path = "runs/benchmark", episodes: int = BENCHMARK_EPISODES,
               seed: int = BENCHMARK_SEED, policies: Sequence[str] = BENCHMARK_POLICIES,
               scenarios: Sequence[str] | None = None, figures: bool = True,
-              verbose: bool = True) -> dict[str, dict[str, Evaluation]]:
-    """Run the standard benchmark and write its outputs into ``out`` (see `write_outputs`)."""
+              verbose: bool = True, across_seeds: bool = True
+              ) -> dict[str, dict[str, Evaluation]]:
+    """Run the standard benchmark and write its outputs into ``out`` (see `write_outputs`);
+    with ``across_seeds``, also the per-seed agents of the shipped algorithms in ``policies``
+    (`run_across_seeds`) into ``seeds.md`` and ``seeds.json``."""
     start = time.perf_counter()
     results = run_benchmark(policies, scenarios, episodes, seed)
     runtime = time.perf_counter() - start
@@ -238,13 +374,30 @@ def benchmark(out: str | Path = "runs/benchmark", episodes: int = BENCHMARK_EPIS
               f"{seed + episodes - 1}), deterministic actions; mean ± 95 % CI half-width. "
               f"Episodes ran in {runtime:.1f} s.")
     write_outputs(results, out, figures=figures, header=header)
+    seed_rows: list[dict[str, Any]] = []
+    if across_seeds:
+        algos = [p for p in policies if p in SHIPPED]
+        seed_rows = run_across_seeds(algos, scenarios, episodes, seed, results)
+        if seed_rows:
+            seeds_header = (f"Across training seeds (`train/agents/seeds/`): each seed's agent "
+                            f"on the benchmark's {episodes} episodes; RMS − {SEED_REFERENCE} "
+                            f"paired per episode; ± is the 95 % Student-t interval over seeds.")
+            Path(out, "seeds.md").write_text(
+                f"{seeds_header}\n\n{seeds_table(seed_rows)}\n\n{per_seed_table(seed_rows)}\n",
+                "utf-8")
+            Path(out, "seeds.json").write_text(json.dumps(seed_rows, indent=1) + "\n", "utf-8")
     if verbose:
         print(header + "\n")
         print(markdown_table(results))
+        if seed_rows:
+            print("\n" + seeds_header + "\n")
+            print(seeds_table(seed_rows))
         print(f"\nwritten to {Path(out)}/ (benchmark.md, .csv, .json"
+              f"{', seeds.md, seeds.json' if seed_rows else ''}"
               f"{', trajectories_*.png, metrics.png' if figures else ''})")
     return results
 
 
-__all__ = ["SCENARIOS", "METRIC_NAMES", "benchmark", "markdown_table", "run_benchmark",
-           "scenario_kwargs", "standard_scenarios"]
+__all__ = ["SCENARIOS", "METRIC_NAMES", "SEEDS_DIR", "benchmark", "markdown_table",
+           "per_seed_table", "run_across_seeds", "run_benchmark", "scenario_kwargs",
+           "seed_agents", "seeds_table", "standard_scenarios"]

@@ -6,7 +6,8 @@ supercav_env --conf-file train/hyperparams/ppo.yml`` reads them too. Recognised 
 in rl-zoo3): ``n_envs``, ``n_timesteps``, ``policy``, ``normalize`` (bool, dict, or a string
 such as ``"dict(norm_obs=True, norm_reward=True)"``; VecNormalize's ``gamma`` follows the
 algorithm's ``gamma``), ``policy_kwargs`` (dict or a Python string evaluated with ``nn`` =
-``torch.nn`` and ``dict`` only), ``env_kwargs``; ``learning_rate``/``clip_range`` may be
+``torch.nn`` and ``dict`` only), ``env_kwargs``, and this package's own ``nominal_fraction``
+(see `SPECIAL_KEYS`); ``learning_rate``/``clip_range`` may be
 ``"lin_<value>"`` (linear decay to 0). Every other key goes to the algorithm's constructor.
 
 Environment keyword arguments are plain data (YAML/JSON-able) in configs and on the command line;
@@ -20,8 +21,9 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import yaml
 
@@ -46,8 +48,11 @@ DATACLASS_KWARGS: dict[str, type] = {
 }
 """Env keyword arguments whose value is a dataclass, given as a dict of its fields."""
 
-SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs")
-"""rl-zoo3 keys that are not constructor arguments of the algorithm."""
+SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "nominal_fraction")
+"""Keys that are not constructor arguments of the algorithm: rl-zoo3's, and
+``nominal_fraction``, `train.training`'s own (rl-zoo3 does not know it: delete it for rl-zoo3,
+which then trains every env as ``env_kwargs`` say): the fraction of the ``n_envs`` training envs
+(rounded down) that run without ``domain_randomization``, on the nominal vehicle (default 0)."""
 
 
 def hyperparams_path(algo: str) -> Path:
@@ -96,6 +101,7 @@ class AlgoConfig:
     n_envs: int
     n_timesteps: int
     policy: str
+    nominal_envs: int  # training envs on the nominal vehicle (no domain randomisation)
     normalize: dict[str, Any] | None  # VecNormalize kwargs, None: no normalisation
     algo_kwargs: dict[str, Any]  # constructor arguments, schedules and policy_kwargs built
     env_kwargs: dict[str, Any]  # plain data (see build_env_kwargs)
@@ -109,6 +115,14 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
     policy = hp.pop("policy", "MlpPolicy")
     normalize = hp.pop("normalize", False)
     env_kwargs = hp.pop("env_kwargs", {}) or {}
+    fraction = hp.pop("nominal_fraction", 0.0)
+    if isinstance(fraction, bool) or not isinstance(fraction, (int, float)) \
+            or not 0.0 <= fraction <= 1.0:
+        raise ValueError(f"nominal_fraction must be a number in [0, 1], got {fraction!r}")
+    if fraction and not env_kwargs.get("domain_randomization"):
+        raise ValueError("nominal_fraction needs env_kwargs with domain_randomization (the "
+                         "setting of the other envs)")
+    nominal_envs = int(fraction * n_envs + 1e-9)
     if isinstance(normalize, str):
         normalize = eval_python(normalize, "normalize")
     if normalize is True:
@@ -132,7 +146,8 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
             hp[key] = linear_schedule(float(initial))
     if "train_freq" in hp and isinstance(hp["train_freq"], list):
         hp["train_freq"] = tuple(hp["train_freq"])
-    return AlgoConfig(n_envs, n_timesteps, policy, normalize, hp, dict(env_kwargs))
+    return AlgoConfig(n_envs, n_timesteps, policy, nominal_envs, normalize, hp,
+                      dict(env_kwargs))
 
 
 # --- environment keyword arguments ----------------------------------------------------------------

@@ -7,8 +7,9 @@ A run folder (``--out``, default ``runs/{algo}``) holds:
 ``vecnormalize.pkl``     the VecNormalize statistics (observation mean/variance; frozen for
                          evaluation by `train.load_policy`)
 ``config.yml``           the exact configuration: algorithm, hyperparameters (rl-zoo3 format,
-                         after command-line overrides), env kwargs, seed, number of envs, vector
-                         env kind, seed ranges, command line, wall-clock
+                         after command-line overrides), env kwargs, seed, number of envs (and of
+                         nominal-vehicle envs), vector env kind, seed ranges, command line,
+                         wall-clock
 ``versions.json``        Python and package versions
 ``checkpoints/``         CheckpointCallback: ``rl_model_{steps}_steps.zip`` with its
                          ``rl_model_vecnormalize_{steps}_steps.pkl`` (and, SAC, replay buffer)
@@ -41,7 +42,12 @@ import yaml
 from supercav_env import ENV_ID
 
 from .config import (
-    ALGOS, algo_class, build_env_kwargs, load_hyperparams, parse_hyperparams, plain_env_kwargs,
+    ALGOS,
+    algo_class,
+    build_env_kwargs,
+    load_hyperparams,
+    parse_hyperparams,
+    plain_env_kwargs,
 )
 
 TRAIN_SEED_BASE = 1_000_000
@@ -71,9 +77,73 @@ def versions() -> dict[str, str]:
     return out
 
 
-def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = "dummy") -> Any:
+def concat_vec_env(parts: list[Any]) -> Any:
+    """One SB3 VecEnv of ``parts`` (same spaces) side by side, env i of part j at index
+    offset_j + i, for a training batch of unlike envs (the nominal vehicle beside randomised
+    ones); ``seed(s)`` seeds env k with s + k, as a single VecEnv of that size would."""
+    import numpy as np
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+    class ConcatVecEnv(VecEnv):
+        def __init__(self, parts: list[Any]) -> None:
+            self.parts = parts
+            self.offsets = np.cumsum([0] + [p.num_envs for p in parts])
+            super().__init__(int(self.offsets[-1]), parts[0].observation_space,
+                             parts[0].action_space)
+
+        def seed(self, seed: int | None = None) -> list[int | None]:
+            return [s for p, o in zip(self.parts, self.offsets)
+                    for s in p.seed(None if seed is None else seed + int(o))]
+
+        def reset(self) -> Any:
+            return np.concatenate([p.reset() for p in self.parts])
+
+        def step_async(self, actions: Any) -> None:
+            for p, a, b in zip(self.parts, self.offsets[:-1], self.offsets[1:]):
+                p.step_async(actions[a:b])
+
+        def step_wait(self) -> Any:
+            out = [p.step_wait() for p in self.parts]
+            return (np.concatenate([o[0] for o in out]), np.concatenate([o[1] for o in out]),
+                    np.concatenate([o[2] for o in out]), [i for o in out for i in o[3]])
+
+        def close(self) -> None:
+            for p in self.parts:
+                p.close()
+
+        def _split(self, indices: Any) -> list[tuple[Any, list[int]]]:
+            wanted = self._get_indices(indices)
+            return [(p, [k - int(a) for k in wanted if a <= k < b])
+                    for p, a, b in zip(self.parts, self.offsets[:-1], self.offsets[1:])]
+
+        def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+            return [v for p, ks in self._split(indices) if ks for v in p.get_attr(attr_name, ks)]
+
+        def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+            for p, ks in self._split(indices):
+                if ks:
+                    p.set_attr(attr_name, value, ks)
+
+        def env_method(self, method_name: str, *args: Any, indices: Any = None,
+                       **kwargs: Any) -> list[Any]:
+            return [v for p, ks in self._split(indices) if ks
+                    for v in p.env_method(method_name, *args, indices=ks, **kwargs)]
+
+        def env_is_wrapped(self, wrapper_class: Any, indices: Any = None) -> list[bool]:
+            return [v for p, ks in self._split(indices) if ks
+                    for v in p.env_is_wrapped(wrapper_class, ks)]
+
+    return ConcatVecEnv(parts)
+
+
+def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = "dummy",
+                 nominal_envs: int = 0) -> Any:
     """The training VecEnv: ``n_envs`` monitored envs, reset first with seeds seed .. seed+n−1
     (both kinds give env i the random stream of a single env reset with seed + i).
+
+    ``nominal_envs`` > 0: the first ``nominal_envs`` envs run ``env_kwargs`` without
+    ``domain_randomization`` (the nominal vehicle, the env's one-call batch step), the others
+    with it, both on the native vector env (whatever ``vec``), side by side in one VecEnv.
 
     ``vec="dummy"``: SB3's DummyVecEnv (`train.dummyvec.FreshInfoDummyVecEnv`, without the
     per-step deep copy of the infos) of ``gym.make`` envs, each in a Monitor.
@@ -86,7 +156,15 @@ def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = 
     from .dummyvec import FreshInfoDummyVecEnv
 
     kwargs = build_env_kwargs(env_kwargs)
-    if vec == "native":
+    if nominal_envs:
+        from .vecenv import GymnasiumVecEnvAdapter
+        nominal = {k: v for k, v in kwargs.items() if k != "domain_randomization"}
+        parts = [GymnasiumVecEnvAdapter(gym.make_vec(ENV_ID, num_envs=nominal_envs, **nominal))]
+        if n_envs > nominal_envs:
+            parts.append(GymnasiumVecEnvAdapter(
+                gym.make_vec(ENV_ID, num_envs=n_envs - nominal_envs, **kwargs)))
+        venv = VecMonitor(concat_vec_env(parts))
+    elif vec == "native":
         try:
             from .vecenv import GymnasiumVecEnvAdapter  # type: ignore[import-not-found]
         except ImportError as exc:
@@ -231,8 +309,15 @@ def train(
     run_dir.mkdir(parents=True, exist_ok=True)
 
     train_seed = TRAIN_SEED_BASE + 1000 * seed
-    venv = make_vec_env(n_envs, env_spec, train_seed, vec_used)
+    if cfg.nominal_envs:
+        vec_used = "native"
+    venv = make_vec_env(n_envs, env_spec, train_seed, vec_used, cfg.nominal_envs)
     eval_env = make_vec_env(1, env_spec, EVAL_SEED_BASE + seed, "dummy")
+    if vec_used == "native":
+        # The EvalCallback syncs the VecNormalize statistics through the wrappers of both envs
+        # in step, so the eval env needs the training env's VecMonitor layer too.
+        from stable_baselines3.common.vec_env import VecMonitor
+        eval_env = VecMonitor(eval_env)
     if cfg.normalize is not None:
         if resume_path is not None:
             from .policies import resolve_run
@@ -283,6 +368,7 @@ def train(
         "env_id": ENV_ID,
         "seed": seed,
         "n_envs": n_envs,
+        "nominal_envs": cfg.nominal_envs,
         "vec": vec_used,
         "total_timesteps": done,  # so far; the final count when the run ends
         "env_kwargs": env_spec,
