@@ -237,8 +237,7 @@ def _linear_map(y: np.ndarray, th: np.ndarray, al: np.ndarray, om: np.ndarray, k
         nk[i] = k[i] * P[4, 4] + kc[i] * P[6, 4]
     for i in range(n):
         ng[i] = g[i] * P[5, 5] + kg[i] * P[7, 5]
-    dev = np.empty((4, n))  # one allocation for the four rows (it counts at N = 1)
-    a_eq, da, dw, dk = dev[0], dev[1], dev[2], dev[3]
+    a_eq, da, dw, dk = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
         a_eq[i], da[i], dw[i], dk[i] = _deviations(al[i], om[i], k[i], g[i], kc[i], P)
         peak[i] = abs(al[i])
@@ -291,7 +290,8 @@ def step_physics(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: n
     if mode != 2:
         _linear_map(state[0], state[1], al, state[3], state[4], state[5], command, rate, PT,
                     new[0], new[1], new[2], new[3], new[4], new[5], peak)
-    z = work = np.empty((0, 8))  # the switched path's scratch, made when a vehicle needs it
+    z = np.empty(8)
+    work = np.empty((2, 8))
     held = hold.shape[0] > 0
     for i in range(n):
         new[6, i] = state[6, i]
@@ -302,15 +302,12 @@ def step_physics(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: n
         elif mode == 2 or (mode == 1 and peak[i] > limit):
             first, p = (0, abs(al[i])) if mode == 2 else _first_exit(
                 al[i], state[3, i], state[4, i], state[5, i], command[i], rate[i], PT, limit)
-            if work.shape[0] == 0:
-                z, work = np.empty((1, 8)), np.empty((2, 8))
-            row = z[0]
             for r in range(6):
-                row[r] = state[r, i]
-            row[6], row[7] = command[i], rate[i]
-            peak[i] = max(p, _switched_from(row, E_s_pow, E_b, first, n_sub, limit, work))
+                z[r] = state[r, i]
+            z[6], z[7] = command[i], rate[i]
+            peak[i] = max(p, _switched_from(z, E_s_pow, E_b, first, n_sub, limit, work))
             for r in range(6):
-                new[r, i] = row[r]
+                new[r, i] = z[r]
 
 
 @numba.njit(cache=True)
