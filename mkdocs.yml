@@ -17,6 +17,9 @@ nav:
   - Results:
       - Benchmark: benchmark/benchmark.md
       - Figures' check: figures/summary.md
+  - Robust baselines: robust-baselines.md
+  - Learned agents: agents.md
+  - Other RL libraries: compatibility.md
   - Sweeps: sweeps.md
   - Performance notes: performance.md
 plugins:

@@ -135,8 +135,10 @@ class LinearMPC(Controller):
 
     Args:
         model: the nominal model (`NominalModel.from_env`).
-        depth_scale, alpha_scale, integral_scale: Bryson scales of Q (m, rad, m·s), see
-            `baselines.lqi.lq_weights`; R = 1 on the action.
+        depth_scale: Bryson scale of Q on the depth error, m (`baselines.lqi.lq_weights`;
+            R = 1 on the action).
+        alpha_scale: Bryson scale of Q on α, rad.
+        integral_scale: Bryson scale of Q on the error integral, m·s.
         horizon: N, steps (≥ 1).
         alpha_margin: m, the bound on |α| as a fraction of α_S, in (0, 1].
         intersample: n_s, constrained α points per step (≥ 1; 1: at the instants only).

@@ -144,9 +144,16 @@ class RobustMPC(LinearMPC):
 
     Args:
         model: the nominal model.
-        depth_scale, alpha_scale, integral_scale, horizon, alpha_margin, intersample,
-        relax_steps, osqp_settings: as `LinearMPC`.
-        state_noise, disturbance_noise: the filters' process noise (`KF_DEFAULTS`).
+        depth_scale: as `LinearMPC`.
+        alpha_scale: as `LinearMPC`.
+        integral_scale: as `LinearMPC`.
+        horizon: as `LinearMPC`.
+        alpha_margin: as `LinearMPC`.
+        intersample: as `LinearMPC`.
+        relax_steps: as `LinearMPC`.
+        osqp_settings: as `LinearMPC`.
+        state_noise: the filters' process noise on the state (`KF_DEFAULTS`).
+        disturbance_noise: the filters' process noise on the disturbance (`KF_DEFAULTS`).
 
     Attributes:
         kappa: κ, the α gain ratio that divides the α bounds.
