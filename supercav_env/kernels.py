@@ -516,10 +516,13 @@ ONE_CAUSE, ONE_CURSOR, ONE_EXHAUSTED = range(3)
 """Rows of its codes (int64)."""
 
 
+ONE_TAIL = 3 + 8
+"""Last rows of the work column: 3 fresh-start draws and 8 start constants (unused: no autoreset)."""
+
+
 def one_work_rows(info_rows: int) -> int:
-    """Rows of the single env's work column for ``info_rows`` info rows (3 draws, 8 start
-    constants after them)."""
-    return ONE_INFO + info_rows + 3 + 8
+    """Rows of the single env's work column for ``info_rows`` info rows."""
+    return ONE_INFO + info_rows + ONE_TAIL
 
 
 @numba.njit(cache=True)
@@ -530,7 +533,7 @@ def step_one(work: np.ndarray, flags: np.ndarray, codes: np.ndarray, obs: np.nda
     step). ``work`` (`one_work_rows`, 1) float64, ``flags`` (3, 1) bool and ``codes`` (3, 1)
     int64 hold the vehicle's arrays (rows ``ONE_*``); the new state is copied into rows 0-6."""
     flags[ONE_HOLD, 0] = False
-    end = work.shape[0] - 11
+    end = work.shape[0] - ONE_TAIL
     draws = work[end:end + 3].reshape((1, 1, 3))
     out = step_batch(work[:N_STATE], work[ONE_ACTION], flags[ONE_HOLD], draws, codes[ONE_CURSOR],
                      work[end + 3:, 0], PT, E_s_pow, E_b, c[0].alpha_limit, work[ONE_RATE],
