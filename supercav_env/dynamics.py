@@ -344,6 +344,10 @@ class Plant:
         # RK4 only and needs none (nor a steady state of the linear regime, ``_steady_state``).
         self.matrices: StepMatrices | None = (
             step_matrices(params, self.control_period) if self.exact else None)
+        self.stacked_matrices: StepMatrices | None = (
+            StepMatrices(*(m[np.newaxis] for m in self.matrices)) if self.exact else None)
+        """``matrices`` as stacks of one plant (leading axis 1), as ``kernels.step_batch``
+        takes them."""
         self.ramp = weight_ramp(params)
         self.thrust = WeightRamp(params.thrust)  # piecewise-constant T(t): its ``rate`` is T
         self._n_rk4 = max(1, math.ceil(self.control_period / MAX_SUBSTEP - 1e-9))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -391,17 +391,12 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        start, trim = self.start, None
-        if self.randomization is not None:
-            r = self.randomization
-            self.true_params, extra_noise, delay = r.draw(self.params, self.np_random)
-            self.plant = Plant(self.true_params, self.control_period)
-            self._noise = self.observation_noise + extra_noise
-            self._delayed = deque(maxlen=delay + 1)
-            start = StartDistribution(start.depth * r.start, start.alpha * r.start,
-                                      start.omega * r.start)
-            trim = tuple(float(x) for x in dynamics.trim(self.true_params))
-        s = start_state(self.task, start, self.np_random, options, trim)
+        episode = draw_episode(self.task, self.start, self.randomization, self._nominal_plant,
+                               self.observation_noise, self.np_random, options)
+        self.plant, self.true_params = episode.plant, episode.plant.params
+        self._noise = episode.noise
+        self._delayed = deque(maxlen=episode.delay + 1)
+        s = episode.start
         self._started = True
         self._state[:] = self.plant.initial_state(
             -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])
@@ -436,7 +431,7 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             work[_ACTION, 0] = a
             work[_RATE, 0] = plant.ramp.rate_one(time)
             obs = np.empty((len(OBSERVATION_NAMES), 1), dtype=np.float32)
-            if kernels.step_one(work, self._flags, self._codes, obs, *plant.matrices,
+            if kernels.step_one(work, self._flags, self._codes, obs, *plant.stacked_matrices,
                                 task.consts) == -2:
                 raise FloatingPointError(
                     f"the physics produced a non-finite state {work[:N_STATE, 0]}")
@@ -502,6 +497,38 @@ def _action_value(action: Any) -> float:
     if not math.isfinite(a):
         raise ValueError(f"action must be finite, got {a!r}")
     return min(max(a, -1.0), 1.0)
+
+
+class Episode(NamedTuple):
+    """What a reset draws for one vehicle (`draw_episode`)."""
+
+    plant: Plant
+    """The episode's vehicle: the nominal plant, or the drawn one under domain randomisation."""
+    noise: float
+    """Std of the observation noise this episode (scaled units)."""
+    delay: int
+    """Steps the observation lags the state."""
+    start: dict[str, float]
+    """The physical start (`start_state`)."""
+
+
+def draw_episode(task: Task, start: StartDistribution,
+                 randomization: RandomizationRanges | None, nominal_plant: Plant,
+                 observation_noise: float, rng: np.random.Generator,
+                 options: dict[str, Any] | None) -> Episode:
+    """One vehicle's episode from ``rng``, as the single and the vector env draw it: under
+    ``randomization`` its vehicle, extra noise and delay (`RandomizationRanges.draw`), then its
+    start (`start_state`, about that vehicle's trim, in ranges ``randomization.start`` times
+    ``start``'s), in that order."""
+    if randomization is None:
+        return Episode(nominal_plant, observation_noise, 0, start_state(task, start, rng, options))
+    r = randomization
+    params, extra_noise, delay = r.draw(task.params, rng)
+    plant = Plant(params, nominal_plant.control_period)
+    wider = StartDistribution(start.depth * r.start, start.alpha * r.start, start.omega * r.start)
+    trim = tuple(float(x) for x in dynamics.trim(params))
+    return Episode(plant, observation_noise + extra_noise, delay,
+                   start_state(task, wider, rng, options, trim))
 
 
 def start_state(task: Task, start: StartDistribution, rng: np.random.Generator,

@@ -16,9 +16,12 @@ info, terminated, truncated, cause, reward)``
     Observation, reward terms, episode end and infos after the physics (`supercav_env.task`).
 ``step_batch(...)``
     One whole step of the default configuration in one call: the actions' check and clipping,
-    `step_physics`, the autoresets and `step_task`.
+    `step_physics`, the autoresets and `step_task`. Its matrices are stacks (G, ...) of
+    `StepMatrices`: G = 1, one plant for every vehicle, or G = M, a plant per vehicle (domain
+    randomisation), each vehicle then stepped alone (the bits of a single env).
 ``step_one(work, flags, codes, obs, PT, E_s_pow, E_b, c)``
-    `step_batch` on the single env's batch of one, held in one work column (rows ``ONE_*``).
+    `step_batch` on the single env's batch of one, held in one work column (rows ``ONE_*``);
+    its matrices are stacks of one (``Plant.stacked_matrices``).
 ``observe(state, integral, target, c, obs)``
     The scaled observation alone (a reset).
 ``draw_starts(state, rows, u, start)``
@@ -461,7 +464,12 @@ def step_batch(state: np.ndarray, action: np.ndarray, hold: np.ndarray, draws: n
     """One step of the whole batch in the default configuration (``_fast``), in one call: the
     physics (`step_physics`), the autoresets (``hold``: fresh starts from the
     drawn-ahead ``draws``, as ``_reset_rows``, written into ``new``; ``state`` is not written)
-    and the task (`step_task`): the very kernels of the general path.
+    and the task (`step_task`): the very kernels of the general path. With ``draws`` of no
+    column the held vehicles' fresh starts are already in ``state`` (with their integral,
+    previous action and step count), drawn by the caller.
+
+    ``PT``, ``E_s_pow``, ``E_b``: stacks (G, ...) of `StepMatrices`, G = 1 (every vehicle) or
+    G = M (vehicle i steps alone on its own, the same bits as a batch of one).
 
     ``action`` (N,) is raw (N = obs.shape[1] <= M vehicles: the rest are the idle padding,
     always held); ``hold`` becomes the episodes that ended. Returns the number of vehicles whose
@@ -481,10 +489,15 @@ def step_batch(state: np.ndarray, action: np.ndarray, hold: np.ndarray, draws: n
         return -1
     for i in range(n, m):  # the padding holds its trim rudder
         clipped[i], command[i] = 0.0, k_0 + 0.0 * k_auth
-    step_physics(state, command, rate, PT, E_s_pow, E_b, limit, 1, hold, new, peak)
+    if PT.shape[0] == 1:  # one plant for the batch
+        step_physics(state, command, rate, PT[0], E_s_pow[0], E_b[0], limit, 1, hold, new, peak)
+    else:  # a plant per vehicle: each alone, as a batch of one
+        for i in range(m):
+            step_physics(state[:, i:i + 1], command[i:i + 1], rate[i:i + 1], PT[i], E_s_pow[i],
+                         E_b[i], limit, 1, hold[i:i + 1], new[:, i:i + 1], peak[i:i + 1])
     n_out = 0
     for i in range(n):
-        if hold[i]:  # next-step autoreset: a fresh start (depth, α, ω from U(−1, 1) draws)
+        if hold[i] and draws.shape[1] > 0:  # next-step autoreset from the drawn-ahead starts
             j = cursor[i]
             cursor[i] = j + 1
             if cursor[i] == draws.shape[1]:

@@ -10,8 +10,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .dynamics import ALPHA, N_STATE, RUDDER, Y, weight
-from .env import SupercavDepthEnv, start_state
-from .kernels import draw_starts, step_batch
+from .env import SupercavDepthEnv, draw_episode, start_state
+from .kernels import StepMatrices, draw_starts, step_batch
 from .params import OBSERVATION_BOUND
 from .task import (
     COMPUTED_INFOS,
@@ -39,8 +39,9 @@ class SupercavDepthVectorEnv(VectorEnv):
     Autoreset is next-step (``metadata["autoreset_mode"]``): the step after an episode ends
     resets that vehicle and returns its first observation with reward 0.
 
-    With ``domain_randomization`` each vehicle has its own plant, and the vehicles are stepped
-    one by one (single environments inside, the same semantics; slower).
+    With ``domain_randomization`` each vehicle has its own plant (drawn at each of its resets,
+    as a single env draws it) and steps alone in the same compiled call; its observation noise
+    and delay are applied per vehicle after it.
 
     Seeding is per vehicle: ``reset(seed=s)`` gives vehicle i the random stream of a single
     env reset with seed s + i (a list of seeds sets each), so the batch reproduces N single
@@ -77,10 +78,8 @@ class SupercavDepthVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
         single = SupercavDepthEnv(**kwargs)  # validates every argument, one place for it
         self.num_envs = int(num_envs)
-        # With domain randomisation every vehicle has its own plant: step them one by one.
-        self._envs = ([single] + [SupercavDepthEnv(**kwargs) for _ in range(num_envs - 1)]
-                      if single.randomization is not None else None)
         self.params, self.plant, self.task = single.params, single.plant, single.task
+        self.randomization = single.randomization
         self.control_period = single.control_period
         self.target_depth = single.target_depth
         self.observation_noise = single.observation_noise
@@ -98,7 +97,7 @@ class SupercavDepthVectorEnv(VectorEnv):
         # n float64 are a multiple of 4 KiB apart and every row of a step lands in the same
         # cache sets (a 2-3x slowdown of the step at n = 1024, 8192); _PAD idle vehicles,
         # always held and never shown, break that stride.
-        m = n + _PAD if (self._envs is None and n % 512 == 0) else n
+        m = n + _PAD if n % 512 == 0 else n
         self._m = m
         self._state: np.ndarray | None = None
         self._integral = np.zeros(m)
@@ -112,10 +111,25 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._buffer = np.empty((n, _BLOCK, 3))
         self._cursor = np.full(n, _BLOCK)
         # The default configuration steps in one compiled call (step_batch): one weight-ramp
-        # segment (a constant k_G), the exact linear path, a constant target, no noise.
-        self._fast = (self._envs is None and self.plant.exact and self.plant.ramp.single
-                      and self.task.target_schedule is None and not self.observation_noise)
+        # segment (a constant k_G), the exact linear path, a constant target.
+        self._fast = (self.plant.exact and self.plant.ramp.single
+                      and self.task.target_schedule is None)
         self._rate = np.full(m, self.plant.ramp.rates[0])
+        # Where a vehicle's stream holds more than its start draws (observation noise, domain
+        # randomisation), each reset draws from it one vehicle at a time, in the single env's
+        # order (`draw_episode`); otherwise the starts are drawn ahead in blocks.
+        self._one_by_one = self.randomization is not None or bool(self.observation_noise)
+        self._plants = [self.plant] * m  # each vehicle's plant this episode
+        self._noise = np.full(n, self.observation_noise)  # each vehicle's noise std this episode
+        self._delay = np.zeros(n, dtype=np.int64)  # each vehicle's observation delay, steps
+        most = 0 if self.randomization is None else self.randomization.observation_delay
+        # _history[j, i]: what vehicle i would have seen j steps ago (its delayed observations)
+        self._history = (np.zeros((most + 1, n, len(OBSERVATION_NAMES)), dtype=np.float32)
+                         if most else None)
+        self._matrices = self.plant.stacked_matrices  # one plant, or stacks of one per vehicle
+        if self.randomization is not None and self.plant.exact:
+            self._matrices = StepMatrices(*(np.repeat(x, m, axis=0) for x in self._matrices))
+        self._no_draws = np.empty((n, 0, 3))  # step_batch: the caller has drawn the starts
         self._clipped, self._peak = np.zeros(m), np.zeros(m)  # scratch of step_batch
         self._cause, self._exhausted = np.zeros(m, dtype=np.int64), np.zeros(n, dtype=np.int64)
         d, task = self.start, self.task
@@ -124,31 +138,47 @@ class SupercavDepthVectorEnv(VectorEnv):
             float(weight(self.params, 0.0)), self.params.speed])  # for kernels.draw_starts
 
     # --- internals ------------------------------------------------------------------------------
+    def _python_resets(self) -> bool:
+        """Whether resets draw one vehicle at a time here (else from the drawn-ahead blocks,
+        in the compiled step too)."""
+        return self._one_by_one or (self._options is not None and "state" in self._options)
+
     def _reset_rows(self, rows: np.ndarray) -> None:
-        """Draw new starts for vehicles ``rows``, each from its own stream."""
+        """Draw new episodes for vehicles ``rows``, each from its own stream."""
         # A state array is never written once made (the infos returned are views of it):
         self._state = self._state.copy()
-        if self._options is not None and "state" in self._options:
-            s = start_state(self.task, self.start, self._rngs[0], self._options)
-            self._state[:, rows] = self.plant.initial_state(
-                -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])
-            self._prev_action[rows] = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
+        if self._python_resets():
+            for i in rows:
+                self._reset_vehicle(int(i))
         else:  # (len(rows), 3) draws: depth, α, ω, as the single env draws them
             draw_starts(self._state, rows, self._start_draws(rows), self._start_consts)
             self._prev_action[rows] = 0.0  # the trim rudder
         self._integral[rows] = 0.0
         self._steps[rows] = 0
 
+    def _reset_vehicle(self, i: int) -> None:
+        """Vehicle i's new episode (`draw_episode`): its plant, noise, delay and start."""
+        episode = draw_episode(self.task, self.start, self.randomization, self.plant,
+                               self.observation_noise, self._rngs[i], self._options)
+        s, plant = episode.start, episode.plant
+        self._state[:, i] = plant.initial_state(
+            -s["depth"], s["theta"], s["alpha"], s["omega"], s["rudder"])[:, 0]
+        self._prev_action[i] = (s["rudder"] - self.task.k_0) / self.params.rudder_authority
+        if self.randomization is not None:
+            self._plants[i] = plant
+            self._noise[i], self._delay[i] = episode.noise, episode.delay
+            self._rate[i] = plant.ramp.rates[0]
+            if plant.exact:
+                for stack, x in zip(self._matrices, plant.matrices):
+                    stack[i] = x
+
     def _start_draws(self, rows: np.ndarray) -> np.ndarray:
         """The three U(−1, 1) start draws of each vehicle in ``rows``, from its own stream.
 
-        Without observation noise the streams hold nothing else, so each is drawn ahead in
-        blocks (a block of 3B uniforms is the same numbers as B draws of 3): one fancy index
-        per step instead of a Python call per vehicle.
+        The streams hold nothing else here (no noise, no domain randomisation), so each is
+        drawn ahead in blocks (a block of 3B uniforms is the same numbers as B draws of 3): one
+        fancy index per step instead of a Python call per vehicle.
         """
-        if self.observation_noise:  # noise draws interleave: draw one vehicle at a time
-            return np.array([self._rngs[i].uniform(-1.0, 1.0, size=3) for i in rows]
-                            ).reshape(len(rows), 3)
         empty = rows[self._cursor[rows] >= _BLOCK]
         for i in empty:
             self._refill(i)
@@ -170,8 +200,11 @@ class SupercavDepthVectorEnv(VectorEnv):
         target = self._target if np.ndim(self._target) == 0 else (
             self._target[:n] if rows is None else self._target[rows])
         obs = self.task.observe(state, integral, target)
-        if self.observation_noise:
-            obs = self._noisy(obs, rows)
+        if self._one_by_one:
+            rows_ = np.arange(n) if rows is None else rows
+            obs = self._noisy(obs, rows_)
+            if self._history is not None:  # a fresh start sees its first state at every delay
+                self._history[:, rows_] = obs
         if rows is None:
             self._obs = obs
             return obs
@@ -179,13 +212,31 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._obs[rows] = obs
         return self._obs
 
-    def _noisy(self, obs: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
-        """As the single env: Gaussian noise on the float32 observation, clipped again; each
-        vehicle's draws from its own stream."""
-        rngs = self._rngs if rows is None else [self._rngs[i] for i in rows]
-        noise = np.array([g.standard_normal(obs.shape[1]) for g in rngs]).reshape(obs.shape)
-        return np.clip(obs + self.observation_noise * noise, -OBSERVATION_BOUND,
-                       OBSERVATION_BOUND).astype(np.float32)
+    def _noisy(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """As the single env: this episode's Gaussian noise on the float32 observations
+        ``obs`` (len(rows), 7) of vehicles ``rows``, clipped again; each vehicle's draws from
+        its own stream, none where its noise is 0."""
+        noisy = np.flatnonzero(self._noise[rows] > 0.0)
+        if not noisy.size:
+            return obs
+        z = np.array([self._rngs[rows[j]].standard_normal(obs.shape[1]) for j in noisy])
+        obs = obs.copy()
+        obs[noisy] = np.minimum(np.maximum(obs[noisy] + self._noise[rows[noisy], None] * z,
+                                           -OBSERVATION_BOUND), OBSERVATION_BOUND)
+        return obs
+
+    def _seen(self, obs: np.ndarray, fresh: np.ndarray) -> np.ndarray:
+        """What every vehicle sees after a step of true observations ``obs`` (N, 7): its
+        noise, then its delay (``fresh``: the vehicles at a fresh start, which see it at every
+        delay, as a single env's reset)."""
+        obs = self._noisy(obs, np.arange(self.num_envs))
+        h = self._history
+        if h is None:
+            return obs
+        h[1:] = h[:-1]
+        h[0] = obs
+        h[:, fresh] = obs[fresh]
+        return h[self._delay, np.arange(self.num_envs)]
 
     def _infos_from(self, state: np.ndarray, info: np.ndarray, cause: np.ndarray,
                     mask: np.ndarray | None = None) -> dict[str, Any]:
@@ -226,19 +277,12 @@ class SupercavDepthVectorEnv(VectorEnv):
 
     def _partial_reset(self, mask: np.ndarray, seed: Any, options: dict[str, Any] | None
                        ) -> tuple[np.ndarray, dict[str, Any]]:
-        if self._state is None and self._envs is None:
+        if self._state is None:
             raise RuntimeError("call reset() without a reset_mask first")
         rows = np.flatnonzero(mask)
         if seed is not None:
             seeds = [int(seed) + i for i in range(self.num_envs)] if isinstance(
                 seed, (int, np.integer)) else list(seed)
-        if self._envs is not None:
-            for i in rows:
-                self._last_obs[i], self._last_infos[i] = self._envs[i].reset(
-                    seed=None if seed is None else seeds[i], options=options)
-            self._prev_done[rows] = False
-            return np.stack(self._last_obs), self._stack(self._last_infos, mask)
-        if seed is not None:
             for i in rows:
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
                 self._cursor[i] = _BLOCK
@@ -250,41 +294,19 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._prev_done[rows] = False
         return self._observe(rows), self._reset_infos(mask)
 
-    def _stack(self, infos: list[dict[str, Any]], mask: np.ndarray | None = None
-               ) -> dict[str, Any]:
-        """Batch per-vehicle info dicts the way ``_infos`` lays them out."""
-        if mask is None:
-            mask = np.ones(self.num_envs, dtype=bool)
-        out: dict[str, Any] = {}
-        for key in infos[0]:
-            if key == "reward_terms":
-                terms = {k: np.array([i[key][k] for i in infos]) for k in infos[0][key]}
-                out[key] = {**terms, **{f"_{k}": mask for k in terms}}
-            else:
-                out[key] = np.array([i[key] for i in infos])
-            out[f"_{key}"] = mask
-        return out
-
-    def _reset_loop(self, seeds: list[int | None], options: dict[str, Any] | None):
-        results = [e.reset(seed=s, options=options) for e, s in zip(self._envs, seeds)]
-        self._prev_done[:] = False
-        self._last_obs = [r[0] for r in results]
-        self._last_infos = [r[1] for r in results]
-        return np.stack(self._last_obs), self._stack(self._last_infos)
-
-    def _step_loop(self, a: np.ndarray):
-        obs, rew, term, trunc, infos = [], np.zeros(self.num_envs), np.zeros(self.num_envs, bool), \
-            np.zeros(self.num_envs, bool), []
-        for i, env in enumerate(self._envs):
-            if self._prev_done[i]:
-                o, info = env.reset(options=self._options)
-            else:
-                o, rew[i], term[i], trunc[i], info = env.step(a[i:i + 1])
-            obs.append(o)
-            infos.append(info)
-        self._prev_done = term | trunc
-        self._last_obs, self._last_infos = obs, infos
-        return np.stack(obs), rew, term, trunc, self._stack(infos)
+    def _physics(self, command: np.ndarray, hold: np.ndarray | None
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """The general path's physics: ``Plant.step`` of the batch, or of each vehicle on its
+        own plant under domain randomisation."""
+        time = self._steps * self.control_period
+        if self.randomization is None:
+            return self.plant.step(self._state, command, time, hold=hold)
+        new, peak = np.empty_like(self._state), np.empty(self._m)
+        for i, plant in enumerate(self._plants):
+            new[:, i:i + 1], peak[i:i + 1] = plant.step(
+                self._state[:, i:i + 1], command[i:i + 1], time[i:i + 1],
+                hold=None if hold is None else hold[i:i + 1])
+        return new, peak
 
     # --- gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | list[int] | None = None,
@@ -313,9 +335,6 @@ class SupercavDepthVectorEnv(VectorEnv):
             seeds = list(seed)
         else:
             raise ValueError(f"seed must be an int, None or a list of {n} seeds, got {seed!r}")
-        if self._envs is not None:
-            self._options = options
-            return self._reset_loop(seeds, options)
         if seed is not None or not self._rngs:
             self._rngs = [seeding.np_random(s)[0] for s in seeds]
             self._cursor[:] = _BLOCK
@@ -334,7 +353,7 @@ class SupercavDepthVectorEnv(VectorEnv):
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                  np.ndarray, dict[str, Any]]:
-        if self._state is None and self._envs is None:
+        if self._state is None:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
         a = np.asarray(actions)
@@ -343,27 +362,28 @@ class SupercavDepthVectorEnv(VectorEnv):
         if a.shape not in ((n, 1), (n,)):
             raise ValueError(f"actions must have shape ({n}, 1), got shape {a.shape}")
         a = a.reshape(n)
-        if self._fast and self._options is None:
-            return self._step_fast(a)
-        if not np.isfinite(a).all():
-            raise ValueError(f"actions must be finite, got {a[~np.isfinite(a)][:3]} among them")
+        python_resets = self._python_resets()
+        if not self._fast or python_resets:  # checked before any reset draws
+            if not np.isfinite(a).all():
+                raise ValueError(
+                    f"actions must be finite, got {a[~np.isfinite(a)][:3]} among them")
+        # Next-step autoreset: the vehicles whose episode ended last step start a new one now
+        # and ignore the action. Drawn here, or in the compiled step from the drawn-ahead
+        # starts; the physics holds them (`hold`).
+        fresh = self._prev_done[:n].copy()
+        if (python_resets or not self._fast) and fresh.any():
+            self._reset_rows(np.flatnonzero(fresh))
+        if self._fast:
+            return self._step_fast(a, self._no_draws if python_resets else self._buffer, fresh)
         a = np.clip(a, -1.0, 1.0).astype(np.float64)
-        if self._envs is not None:
-            return self._step_loop(a)
         task, m = self.task, self._m
         if m > n:  # the padding vehicles hold their trim rudder
             a = np.concatenate((a, np.zeros(m - n)))
         command = task.command(a)
-        # Next-step autoreset: the vehicles whose episode ended last step start a new one now
-        # and ignore the action. They are reset before the physics, which holds them (`hold`).
-        hold = self._prev_done
-        if hold[:n].any():
-            self._reset_rows(np.flatnonzero(hold[:n]))
-        elif m == n:
-            hold = None
-        dt = self.control_period
-        self._state, peak = self.plant.step(self._state, command, self._steps * dt, hold=hold)
+        hold = self._prev_done if (fresh.any() or m > n) else None
+        self._state, peak = self._physics(command, hold)
         self._state.flags.writeable = False
+        dt = self.control_period
         if task.target_schedule is None:
             target = self._target_full
         else:
@@ -377,22 +397,23 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._prev_done = terminated | truncated
         self._prev_done[n:] = True
         obs = obs[:n]
-        if self.observation_noise:
-            obs = self._noisy(obs)
+        if self._one_by_one:
+            obs = self._seen(obs, fresh)
         self._obs = obs
         return obs, reward[:n], terminated[:n], truncated[:n], self._infos_from(self._state, info,
                                                                                cause)
 
-    def _step_fast(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                                  dict[str, Any]]:
-        """``step`` in the default configuration, one compiled call (``step_batch``)."""
-        n, m, plant = self.num_envs, self._m, self.plant
+    def _step_fast(self, a: np.ndarray, draws: np.ndarray, fresh: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """``step`` in the default configuration, one compiled call (``step_batch``); ``draws``:
+        the drawn-ahead starts, or none where `step` has reset the ``fresh`` vehicles."""
+        n, m = self.num_envs, self._m
         new, cause = np.empty((N_STATE, m)), self._cause
         obs = np.empty((len(OBSERVATION_NAMES), n), dtype=np.float32)
         info, reward = np.empty((N_INFO_ROWS, m)), np.empty(m)
         terminated, truncated = np.empty(m, dtype=np.bool_), np.empty(m, dtype=np.bool_)
-        exhausted = step_batch(self._state, a, self._prev_done, self._buffer, self._cursor,
-                               self._start_consts, *plant.matrices, self.params.alpha_limit,
+        exhausted = step_batch(self._state, a, self._prev_done, draws, self._cursor,
+                               self._start_consts, *self._matrices, self.params.alpha_limit,
                                self._rate, self._target_full,
                                self.task.consts, self._integral, self._prev_action, self._steps,
                                new, self._peak, obs, info, terminated, truncated, cause, reward,
@@ -406,6 +427,9 @@ class SupercavDepthVectorEnv(VectorEnv):
         for i in self._exhausted[:exhausted]:
             self._refill(i)
         self._target = self._target_full
-        self._obs = obs.T
-        return self._obs, reward[:n], terminated[:n], truncated[:n], self._infos_from(
+        obs = obs.T
+        if self._one_by_one:
+            obs = self._seen(obs, fresh)
+        self._obs = obs
+        return obs, reward[:n], terminated[:n], truncated[:n], self._infos_from(
             new, info, cause)

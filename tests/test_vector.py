@@ -104,10 +104,37 @@ def test_same_trajectories_with_noise_and_at_paper_sampling() -> None:
     assert worst <= 1e-12 and ended >= 8
 
 
-def test_same_trajectories_with_domain_randomization() -> None:
-    native, sync = _pair(3, domain_randomization=True)
-    worst, ended = _compare(native, sync, 250, 0.2)
-    assert worst == 0.0 and ended >= 3
+def _assert_same_bits(native, sync, steps: int, amplitude: float, seed: int) -> tuple[int, int]:
+    """Every returned array equal bit for bit over ``steps`` random actions; the number of
+    episodes that ended and of α-limit endings."""
+    np.testing.assert_array_equal(native.reset(seed=seed)[0], sync.reset(seed=seed)[0])
+    rng = np.random.default_rng(seed)
+    ended = alpha_limit = 0
+    for _ in range(steps):
+        a = rng.uniform(-amplitude, amplitude, (native.num_envs, 1)).astype(np.float32)
+        r1, r2 = native.step(a), sync.step(a)
+        for x, y in zip(r1[:4], r2[:4]):
+            np.testing.assert_array_equal(x, y)
+        for key in FLOAT_KEYS:
+            np.testing.assert_array_equal(r1[4][key], r2[4][key])
+        np.testing.assert_array_equal(r1[4]["termination"], r2[4]["termination"])
+        ended += int(r1[2].sum() + r1[3].sum())
+        alpha_limit += int(np.sum(r1[4]["termination"] == 1))  # TERMINATION_CAUSES[1]
+    return ended, alpha_limit
+
+
+@pytest.mark.parametrize("scenario", ["nominal", "booster"])
+def test_domain_randomization_gives_the_single_envs_bits(scenario: str) -> None:
+    """Under domain randomisation every vehicle has its own plant, noise and delay, drawn at
+    each reset from its own stream: the native env (one compiled step for the nominal
+    scenario's single ramp segment, the general path for the booster's) equals SyncVectorEnv of
+    single envs bit for bit, over autoresets and α-limit endings."""
+    native, sync = _pair(6, domain_randomization=True, scenario=scenario)
+    assert native.unwrapped._fast == (scenario == "nominal")
+    ended, alpha_limit = _assert_same_bits(native, sync, 400, 1.0, seed=7)
+    assert ended >= 12 and alpha_limit >= 6
+    ended, _ = _assert_same_bits(native, sync, 250, 0.2, seed=8)  # episodes that run out
+    assert ended >= 6
 
 
 def test_reset_options_apply_to_every_vehicle_and_autoreset() -> None:

@@ -29,9 +29,9 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--out", default=None, help=f"run folder (default runs/{algo})")
         p.add_argument("--resume", default=None, metavar="PATH",
                        help="continue from a run folder, model.zip or checkpoint .zip")
-        p.add_argument("--vec", choices=("dummy", "native"), default="dummy",
-                       help="vector env for n_envs > 1: SB3 DummyVecEnv (default) or the env's "
-                            "native numpy vector env via train.vecenv.GymnasiumVecEnvAdapter")
+        p.add_argument("--vec", choices=("dummy", "native"), default="native",
+                       help="vector env for n_envs > 1: the env's native numpy vector env via "
+                            "train.vecenv.GymnasiumVecEnvAdapter (default) or SB3's DummyVecEnv")
         p.add_argument("--conf-file", default=None,
                        help=f"rl-zoo3 hyperparameter YAML (default train/hyperparams/{algo}.yml)")
         p.add_argument("--no-progress-bar", action="store_true", help="no progress bar")
@@ -95,7 +95,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="seed of the first evaluation episode (default 0, the benchmark's)")
     p.add_argument("--n-envs", type=int, default=None,
                    help="training envs per trial (default: n_envs of the YAML)")
-    p.add_argument("--vec", choices=("dummy", "native"), default="dummy",
+    p.add_argument("--vec", choices=("dummy", "native"), default="native",
                    help="vector env for n_envs > 1 (as for python -m train ppo)")
     p.add_argument("--eval-every", type=int, default=None,
                    help="timesteps between EvalCallback evaluations (default 500000)")

@@ -148,7 +148,7 @@ class SweepSpec:
     scenarios: tuple[str, ...]
     timesteps: int | None = None
     n_envs: int | None = None
-    vec: str = "dummy"
+    vec: str = "native"
     eval_every: int | None = None
     checkpoint_every: int | None = None
 

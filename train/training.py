@@ -136,7 +136,7 @@ def concat_vec_env(parts: list[Any]) -> Any:
     return ConcatVecEnv(parts)
 
 
-def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = "dummy",
+def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = "native",
                  nominal_envs: int = 0) -> Any:
     """The training VecEnv: ``n_envs`` monitored envs, reset first with seeds seed .. seed+n−1
     (both kinds give env i the random stream of a single env reset with seed + i).
@@ -227,7 +227,7 @@ def train(
     env_kwargs: dict[str, Any] | None = None,
     out: str | Path | None = None,
     resume: str | Path | None = None,
-    vec: str = "dummy",
+    vec: str = "native",
     hyperparams_file: str | Path | None = None,
     progress_bar: bool = True,
     eval_every: int = EVAL_EVERY,
@@ -251,8 +251,8 @@ def train(
             episodes, so a resumed run is not bit-identical to an uninterrupted one. SAC's replay
             buffer is restored from a checkpoint (CheckpointCallback saves it), not from
             model.zip.
-        vec: "dummy" (DummyVecEnv) or "native" (the env's numpy vector env, via
-            `train.vecenv.GymnasiumVecEnvAdapter`); "dummy" is used for a single env.
+        vec: "native" (the env's numpy vector env, via `train.vecenv.GymnasiumVecEnvAdapter`,
+            the default) or "dummy" (DummyVecEnv); "dummy" is used for a single env.
         hyperparams_file: an rl-zoo3 YAML file; default ``train/hyperparams/{algo}.yml``.
         progress_bar: SB3's progress bar (tqdm + rich).
         eval_every: timesteps between EvalCallback evaluations.
