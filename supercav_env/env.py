@@ -36,6 +36,7 @@ _INTEGRAL, _PREV_ACTION, _STEPS, _TARGET = (
 _RATE, _ACTION, _REWARD, _INFO = (
     kernels.ONE_RATE, kernels.ONE_ACTION, kernels.ONE_REWARD, kernels.ONE_INFO)
 _TRUNCATED, _CAUSE = kernels.ONE_TRUNCATED, kernels.ONE_CAUSE
+_END = _INFO + N_INFO_ROWS  # the rows a step reads back
 
 
 def _target_schedule(value: Any) -> tuple[tuple[float, float], ...] | None:
@@ -309,8 +310,6 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         # N: one work column (rows kernels.ONE_*) whose views are the (N_STATE, 1) state in
         # dynamics.STATE_NAMES order and the (1,) arrays the kernels update in place.
         self._work = np.zeros((kernels.one_work_rows(N_INFO_ROWS), 1))
-        self._flags = np.zeros((3, 1), dtype=np.bool_)
-        self._codes = np.zeros((3, 1), dtype=np.int64)
         self._started = False  # reset() called: the work column holds a state
 
     # The work column's rows as the kernels' arrays: views made on each use, so that a copy of
@@ -417,7 +416,10 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        a = _action_value(action)
+        if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
+            a = action.item()  # checked and clipped in the compiled step (or below)
+        else:
+            a = _action_value(action)
         task, plant, dt, work = self.task, self.plant, self.control_period, self._work
         steps = int(work[_STEPS, 0])
         time = steps * dt
@@ -431,13 +433,15 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             work[_ACTION, 0] = a
             work[_RATE, 0] = plant.ramp.rate_one(time)
             obs = np.empty((len(OBSERVATION_NAMES), 1), dtype=np.float32)
-            if kernels.step_one(work, self._flags, self._codes, obs, *plant.stacked_matrices,
-                                task.consts) == -2:
+            code = kernels.step_one(work, obs, *plant.stacked_matrices, task.consts)
+            if code < 0:
+                if code == -1:
+                    raise ValueError(f"action must be finite, got {a!r}")
                 raise FloatingPointError(
                     f"the physics produced a non-finite state {work[:N_STATE, 0]}")
-            obs = obs.T
-            cause, truncated = int(self._codes[_CAUSE, 0]), bool(self._flags[_TRUNCATED, 0])
+            obs = obs[:, 0]
         else:  # the general path (RK4 across a ramp segment's end, a rate-limited servo, ...)
+            a = _action_value(a)
             act = np.array([a])
             cmd = task.command(act)
             state = work[:N_STATE]
@@ -445,12 +449,12 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             obs, rewards, _, truncs, causes, work[_INFO:_INFO + N_INFO_ROWS] = task.step(
                 state, peaks, act, cmd, work[_PREV_ACTION], work[_INTEGRAL], work[_STEPS],
                 work[_TARGET])
-            work[_REWARD, 0] = rewards[0]
-            cause, truncated = int(causes[0]), bool(truncs[0])
-        w = work[:, 0].tolist()
+            obs = obs[0]
+            work[_REWARD, 0], work[_CAUSE, 0], work[_TRUNCATED, 0] = rewards[0], causes[0], truncs[0]
+        w = work[:_END, 0].tolist()
         y, theta, alpha, omega, rudder, weight, speed = w[:N_STATE]
-        reward = w[_REWARD]
-        _, _, peak, command, _, r_depth, r_alpha, r_rate, r_end = w[_INFO:_INFO + N_INFO_ROWS]
+        reward, cause, truncated = w[_REWARD], int(w[_CAUSE]), w[_TRUNCATED] != 0.0
+        _, _, peak, command, _, r_depth, r_alpha, r_rate, r_end = w[_INFO:_END]
         terminated = cause > 0
         info = {
             "depth": -y, "depth_error": -y - self._target, "alpha": alpha, "alpha_peak": peak,
@@ -464,7 +468,9 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
             self._renderer.record(info)
             if self.render_mode == "human":
                 self.render()
-        return self._observation(obs[0]), reward, terminated, truncated, info
+        if self._noise or self._delayed.maxlen != 1:
+            obs = self._observation(obs)
+        return obs, reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
         """The current frame, (400, 600, 3) uint8, for render_mode "rgb_array"; for "human",

@@ -290,7 +290,11 @@ def step_physics(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: n
     n = state.shape[1]
     n_sub = PT.shape[1] - FIRST_SAMPLE
     al = state[ALPHA]
-    if mode != 2:
+    # One vehicle in mode 1 (the single env, a randomised vehicle) takes the linear map by the
+    # per-vehicle helpers of the same expressions (``_first_exit``, ``_state_row``): the same
+    # bits as in a batch, without the batch loops' fixed cost.
+    alone = n == 1 and mode == 1
+    if mode != 2 and not alone:
         _linear_map(state[0], state[1], al, state[3], state[4], state[5], command, rate, PT,
                     new[0], new[1], new[2], new[3], new[4], new[5], peak)
     z = np.empty(8)
@@ -302,9 +306,20 @@ def step_physics(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: n
             for r in range(7):
                 new[r, i] = state[r, i]
             peak[i] = abs(al[i])
-        elif mode == 2 or (mode == 1 and peak[i] > limit):
-            first, p = (0, abs(al[i])) if mode == 2 else _first_exit(
-                al[i], state[3, i], state[4, i], state[5, i], command[i], rate[i], PT, limit)
+            continue
+        first, p = 0, abs(al[i])
+        if alone or (mode == 1 and peak[i] > limit):
+            first, p = _first_exit(al[i], state[3, i], state[4, i], state[5, i], command[i],
+                                   rate[i], PT, limit)
+        if alone and first == n_sub:  # α within ±α_S at every sample: the linear map
+            for r in range(6):
+                z[r] = state[r, i]
+            z[6], z[7] = command[i], rate[i]
+            _state_row(z, PT, work[0])
+            for r in range(6):
+                new[r, i] = work[0, r]
+            peak[i] = p
+        elif mode == 2 or alone or (mode == 1 and peak[i] > limit):
             for r in range(6):
                 z[r] = state[r, i]
             z[6], z[7] = command[i], rate[i]
@@ -517,43 +532,41 @@ def step_batch(state: np.ndarray, action: np.ndarray, hold: np.ndarray, draws: n
 
 # --- the single env: a batch of one held in one work column ------------------------------------
 (ONE_INTEGRAL, ONE_PREV_ACTION, ONE_STEPS, ONE_TARGET, ONE_RATE, ONE_ACTION, ONE_CLIPPED,
- ONE_PEAK, ONE_REWARD) = range(2 * N_STATE, 2 * N_STATE + 9)
-"""Rows of the single env's work column after the state (rows 0-6) and its next state (7-13);
-then the step's info rows (``ONE_INFO``, the rows of `step_task`'s info array), then unused
-rows standing in for the fresh-start draws and constants (the single env has no autoreset)."""
-ONE_INFO = 2 * N_STATE + 9
+ ONE_PEAK, ONE_REWARD, ONE_CAUSE, ONE_TRUNCATED) = range(2 * N_STATE, 2 * N_STATE + 11)
+"""Rows of the single env's work column after the state (rows 0-6) and its next state (7-13):
+the vehicle's arrays of `step_batch`, then the step's termination code and truncation (1.0 or
+0.0) as floats; then the step's info rows (``ONE_INFO``, the rows of `step_task`'s info array).
+``ONE_ACTION`` holds the raw action (`step_one` checks and clips it)."""
+ONE_INFO = 2 * N_STATE + 11
 """First row of the info rows in the work column."""
-ONE_HOLD, ONE_TERMINATED, ONE_TRUNCATED = range(3)
-"""Rows of its flags (bool)."""
-ONE_CAUSE, ONE_CURSOR, ONE_EXHAUSTED = range(3)
-"""Rows of its codes (int64)."""
-
-
-ONE_TAIL = 3 + 8
-"""Last rows of the work column: 3 fresh-start draws and 8 start constants (unused: no autoreset)."""
 
 
 def one_work_rows(info_rows: int) -> int:
     """Rows of the single env's work column for ``info_rows`` info rows."""
-    return ONE_INFO + info_rows + ONE_TAIL
+    return ONE_INFO + info_rows
 
 
 @numba.njit(cache=True)
-def step_one(work: np.ndarray, flags: np.ndarray, codes: np.ndarray, obs: np.ndarray,
-             PT: np.ndarray, E_s_pow: np.ndarray, E_b: np.ndarray, c: np.ndarray) -> int:
+def step_one(work: np.ndarray, obs: np.ndarray, PT: np.ndarray, E_s_pow: np.ndarray,
+             E_b: np.ndarray, c: np.ndarray) -> int:
     """`step_batch` on a batch of one, without an autoreset: the single env's step in one call
     of few arguments (a call's cost grows with its arguments, and at N = 1 it is much of the
-    step). ``work`` (`one_work_rows`, 1) float64, ``flags`` (3, 1) bool and ``codes`` (3, 1)
-    int64 hold the vehicle's arrays (rows ``ONE_*``); the new state is copied into rows 0-6."""
-    flags[ONE_HOLD, 0] = False
-    end = work.shape[0] - ONE_TAIL
-    draws = work[end:end + 3].reshape((1, 1, 3))
-    out = step_batch(work[:N_STATE], work[ONE_ACTION], flags[ONE_HOLD], draws, codes[ONE_CURSOR],
-                     work[end + 3:, 0], PT, E_s_pow, E_b, c[0].alpha_limit, work[ONE_RATE],
+    step). ``work`` (`one_work_rows`, 1) float64 holds the vehicle's arrays (rows ``ONE_*``);
+    the new state is copied into rows 0-6. Returns `step_batch`'s code (0, −1 for a non-finite
+    action, −2 for a non-finite state)."""
+    hold = np.zeros(1, dtype=np.bool_)
+    ends = np.empty((2, 1), dtype=np.bool_)  # terminated, truncated
+    codes = np.zeros((3, 1), dtype=np.int64)  # cause, cursor, exhausted
+    out = step_batch(work[:N_STATE], work[ONE_ACTION], hold, np.empty((1, 0, 3)), codes[1],
+                     np.empty(0), PT, E_s_pow, E_b, c[0].alpha_limit, work[ONE_RATE],
                      work[ONE_TARGET], c, work[ONE_INTEGRAL], work[ONE_PREV_ACTION],
                      work[ONE_STEPS], work[N_STATE:2 * N_STATE], work[ONE_PEAK], obs,
-                     work[ONE_INFO:end], flags[ONE_TERMINATED], flags[ONE_TRUNCATED],
-                     codes[ONE_CAUSE], work[ONE_REWARD], work[ONE_CLIPPED], codes[ONE_EXHAUSTED])
+                     work[ONE_INFO:], ends[0], ends[1], codes[0], work[ONE_REWARD],
+                     work[ONE_CLIPPED], codes[2])
+    if out == -1:  # nothing done
+        return out
     for r in range(N_STATE):
         work[r, 0] = work[N_STATE + r, 0]
+    work[ONE_CAUSE, 0] = codes[0, 0]
+    work[ONE_TRUNCATED, 0] = 1.0 if ends[1, 0] else 0.0
     return out
