@@ -19,7 +19,7 @@ info, terminated, truncated, cause, reward)``
     `step_physics`, the autoresets and `step_task`. Its matrices are stacks (G, ...) of
     `StepMatrices`: G = 1, one plant for every vehicle, or G = M, a plant per vehicle (domain
     randomisation), each vehicle then stepped alone (the bits of a single env).
-``step_one(work, flags, codes, obs, PT, E_s_pow, E_b, c)``
+``step_one(work, obs, PT, E_s_pow, E_b, c)``
     `step_batch` on the single env's batch of one, held in one work column (rows ``ONE_*``);
     its matrices are stacks of one (``Plant.stacked_matrices``).
 ``observe(state, integral, target, c, obs)``
