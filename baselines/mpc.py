@@ -155,6 +155,8 @@ class LinearMPC(Controller):
     """
 
     uses_integral = True
+    accepted_status: tuple[str, ...] = ("solved",)
+    """OSQP statuses whose solution moves (others fall back, module docstring)."""
 
     def __init__(self, model: NominalModel, depth_scale: float, alpha_scale: float,
                  integral_scale: float, horizon: int = MPC_DEFAULTS["horizon"],
@@ -296,7 +298,7 @@ class LinearMPC(Controller):
         else:
             solver.warm_start(x=self._x[row], y=self._y[row])
         res = self._solve_and_keep(row, solver)
-        if res.info.status == "solved":
+        if res.info.status in self.accepted_status:
             return self._clip_input(res.x[self._u0]), True
         self.fallback_count += 1
         self.fallback_status[str(res.info.status)] += 1
@@ -325,15 +327,16 @@ class LinearMPC(Controller):
         return float(np.clip(a, self._l[-1], self._u[-1]))
 
     def _solve_and_keep(self, row: int, solver: Any) -> Any:
-        """Solve; on "solved" keep the shifted solution as the next warm start and the plan."""
+        """Solve; on an accepted status (``accepted_status``) keep the shifted solution as the next
+        warm start and the plan."""
         res = solver.solve(raise_error=False)
         self.solve_count += 1
         self.last_solve = {"status": str(res.info.status), "iterations": int(res.info.iter),
                            "solve_time": float(res.info.solve_time)}
-        if res.info.status == "solved":
+        if res.info.status in self.accepted_status:
             x = res.x
             self._x[row], self._y[row] = x[self._shift_x], res.y[self._shift_y]
-            self._plan[row] = x[self._u0:]
+            self._plan[row] = x[self._u0:self._u0 + self.horizon]
             self._age[row] = 1
             self._warm[row] = True
         return res

@@ -28,7 +28,8 @@ from baselines.mpc import LinearMPC
 
 def measure(steps: int, robust: bool = False, **overrides: object) -> dict[str, float]:
     """Run ``steps`` control steps at batch 1; returns per-step costs (s) and OSQP statistics.
-    ``robust``: `baselines.RobustMPC` (its filters included) on randomised episodes."""
+    ``robust``: `baselines.RobustMPC` (its filters included) on randomised episodes; its solves
+    stopped at the iteration cap (``capped``) move and are counted."""
     if robust:
         from baselines.robust_mpc import RobustMPC
         env = gym.make("SupercavDepth-v0", domain_randomization=True)
@@ -66,6 +67,7 @@ def measure(steps: int, robust: bool = False, **overrides: object) -> dict[str, 
         "osqp_solve_time_median": float(np.median(solve)),
         "osqp_solve_time_p99": float(np.percentile(solve, 99)),
         "fallbacks": float(mpc.fallback_count),
+        "capped": float(getattr(mpc, "capped_count", 0)),  # RobustMPC: solves stopped at the cap
         "n_variables": float(mpc.n_variables), "n_constraints": float(mpc.n_constraints),
     }
 
@@ -88,7 +90,8 @@ def main(argv: list[str] | None = None) -> int:
     T = r["control_period"]
     print(f"{'RobustMPC' if args.robust else 'LinearMPC'} per-step cost, batch 1, {int(r['steps'])} steps "
           f"({int(r['episodes'])} episodes after a warm-up one); QP {int(r['n_variables'])} "
-          f"variables, {int(r['n_constraints'])} constraints; {int(r['fallbacks'])} fallbacks")
+          f"variables, {int(r['n_constraints'])} constraints; {int(r['fallbacks'])} fallbacks"
+          + (f", {int(r['capped'])} solves stopped at the iteration cap" if args.robust else ""))
     for key in ("median", "p99", "max"):
         print(f"  wall {key:6s} {r[key] * 1e3:8.3f} ms = {r[key] / T:.4f} x control period "
               f"({T * 1e3:g} ms);  CPU {r['cpu_' + key] * 1e3:8.3f} ms = "

@@ -246,15 +246,97 @@ def test_mpc_filter_finds_no_delay_on_the_nominal_task(env: gym.Env) -> None:
 
 
 def test_mpc_tightened_bound(env: gym.Env) -> None:
-    """The α bounds of the QP are the nominal MPC's divided by κ."""
+    """The soft α bounds of the QP are the nominal MPC's (at the same margin) divided by κ."""
     from baselines import LinearMPC
     from baselines.lqi import N_Z
 
-    nominal, robust = LinearMPC.from_env(env), RobustMPC.from_env(env)
+    robust = RobustMPC.from_env(env)
+    nominal = LinearMPC.from_env(env, alpha_margin=robust.alpha_margin)
     n_x = N_Z * (robust.horizon + 1)
     n_a = robust.horizon * robust.intersample
-    assert robust._u[n_x:n_x + n_a] * robust.kappa == pytest.approx(nominal._u[n_x:n_x + n_a])
-    assert robust._l[n_x:n_x + n_a] * robust.kappa == pytest.approx(nominal._l[n_x:n_x + n_a])
+    assert robust._alpha_hi * robust.kappa == pytest.approx(nominal._u[n_x:n_x + n_a])
+    assert robust._alpha_lo * robust.kappa == pytest.approx(nominal._l[n_x:n_x + n_a])
+    assert robust.relax_steps == 0
+
+
+def _beyond_bound_state(ctrl: RobustMPC) -> np.ndarray:
+    """A deviation state z (6,) with α at 0.95 α_S and rising, beyond the tightened bound."""
+    from baselines.lqi import Z_ALPHA
+
+    z = np.zeros(6)
+    z[Z_ALPHA] = 0.95 * ctrl.model.params.alpha_limit - ctrl.model.alpha_0
+    z[3] = 0.5  # δω_z, rad/s: α still rising
+    return z
+
+
+def test_mpc_soft_qp_feasible_beyond_the_tightened_bound(env: gym.Env) -> None:
+    """From a state beyond the tightened bound, where the hard QP (the nominal MPC with the same
+    bounds) is infeasible, the soft QP returns a move within the iteration cap, with a positive
+    slack and no fallback; the capped iterate's move is within 0.01 of the converged one."""
+    from baselines import LinearMPC
+    from baselines.lqi import N_Z
+
+    ctrl = RobustMPC.from_env(env)
+    z = _beyond_bound_state(ctrl)
+    ctrl._resize(1)
+    a, ok = ctrl.solve(0, z, True)
+    assert ok and ctrl.fallback_count == 0
+    assert ctrl.last_solve["iterations"] <= ctrl.settings["max_iter"] == 300
+    assert ctrl.last_solve["slack_max"] > 0.01
+    assert -1.0 <= a < 0.0  # the rudder moves to bring α down
+
+    exact = RobustMPC.from_env(env, osqp_settings={"eps_abs": 1e-7, "eps_rel": 1e-7,
+                                                   "max_iter": 100_000})
+    exact._resize(1)
+    a_exact, ok = exact.solve(0, z, True)
+    assert ok and exact.last_solve["status"] == "solved"
+    assert a == pytest.approx(a_exact, abs=0.01)
+
+    hard = LinearMPC.from_env(env, alpha_margin=ctrl.alpha_margin, relax_steps=0)
+    n_x, n_a = N_Z * (hard.horizon + 1), hard.horizon * hard.intersample
+    hard._l[n_x:n_x + n_a], hard._u[n_x:n_x + n_a] = ctrl._alpha_lo, ctrl._alpha_hi
+    hard._resize(1)
+    hard.solve(0, z, True)
+    assert hard.fallback_count == 1 and "infeasible" in next(iter(hard.fallback_status))
+
+
+def test_mpc_soft_qp_exact_where_the_hard_one_is_feasible(env: gym.Env) -> None:
+    """Exact penalty: from an episode's first state (far from trim, α constraints active) the
+    soft QP's move equals the hard QP's and its slacks are zero."""
+    from baselines import LinearMPC
+    from baselines.lqi import N_Z, deviation_state
+
+    tight = {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 100_000}
+    soft = RobustMPC.from_env(env, osqp_settings=tight)
+    hard = LinearMPC.from_env(env, alpha_margin=soft.alpha_margin, relax_steps=0,
+                              osqp_settings=tight)
+    n_x, n_a = N_Z * (hard.horizon + 1), hard.horizon * hard.intersample
+    hard._l[n_x:n_x + n_a], hard._u[n_x:n_x + n_a] = soft._alpha_lo, soft._alpha_hi
+    soft._resize(1)
+    hard._resize(1)
+    active = 0
+    for seed in range(2000, 2005):  # the nominal check seeds
+        obs, _ = env.reset(seed=seed)
+        z = deviation_state(soft.model, soft.model.decode(obs[None, :]), np.zeros(1))[0]
+        a_soft, ok_soft = soft.solve(0, z, True)
+        a_hard, ok_hard = hard.solve(0, z, True)
+        assert ok_soft and ok_hard
+        assert a_soft == pytest.approx(a_hard, abs=1e-4)
+        assert soft.last_solve["slack_max"] < 1e-5
+        lq = float(np.clip(-(hard.lq.K[0] @ z), -1.0, 1.0))
+        active += abs(a_hard - lq) > 1e-3  # a binding constraint moves it off the LQ law
+    assert active >= 1
+
+
+def test_mpc_cost_per_step_bounded_by_the_cap(renv: gym.Env) -> None:
+    """A randomised episode that rides the bound: every QP returns within the cap and moves
+    (no fallback), some stopped at it."""
+    from baselines.rollout import run_episodes
+
+    ctrl = RobustMPC.from_env(renv)
+    run_episodes(ctrl, [3503])  # a check seed: delay 1, α gain near κ times the nominal
+    assert ctrl.fallback_count == 0
+    assert 0 < ctrl.capped_count < ctrl.solve_count
 
 
 def test_load_policy_names(env: gym.Env) -> None:
