@@ -126,11 +126,11 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
         depth       = −min((e / 0.5 m)², 4) · r
         alpha       = −clip((α̂/α_S − 0.6) / 0.4, 0, 1)² · r
         rudder_rate = −0.01 · (a − a_prev)² · r
-        termination = −(steps left + 1) · (4 + 1 + 0.04) · r    on termination only
+        termination = −(steps left + 1) · (4 + 1 + 0.04) · r · w_T    on termination only
 
     The reward is their sum; `info["reward_terms"]` holds each. The termination penalty is the
-    worst cost of every remaining step, so ending an episode early never pays. Weights:
-    `supercav_env.params.RewardWeights`.
+    worst cost of every remaining step (times `termination_weight` w_T, 1 by default), so
+    ending an episode early never pays. Weights: `supercav_env.params.RewardWeights`.
 
     ## Starting State
 

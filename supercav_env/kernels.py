@@ -74,7 +74,7 @@ TASK_CONSTANTS = np.dtype([
     ("alpha_weight", np.float64),  # -, weight of the α penalty
     ("rate_weight", np.float64),  # -, weight of the rudder-rate penalty
     ("dt_ratio", np.float64),  # -, control_period / REFERENCE_PERIOD
-    ("worst", np.float64),  # -, largest cost of one step (the termination penalty per step left)
+    ("worst", np.float64),  # -, termination penalty per step left (worst step cost × termination_weight)
     ("bound", np.float64),  # -, clip of every scaled observation component
     ("k0", np.float64),  # rad, nominal trim rudder
     ("kauth", np.float64),  # rad, rudder authority per unit action

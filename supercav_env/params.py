@@ -297,6 +297,9 @@ class RewardWeights:
     """-: cost per 20 ms when |α| reaches α_S."""
     rudder_rate_weight: float = 0.01
     """-: cost per 20 ms of a full-range (Δa = 1) change of action between steps."""
+    termination_weight: float = 1.0
+    """-: the termination penalty as a fraction of the worst cost of every step left (1: ending
+    early never pays; below 1 a smaller, less dominant penalty for learners to train with)."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

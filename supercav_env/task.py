@@ -83,9 +83,11 @@ class Task:
         dt_ratio = self.control_period / REFERENCE_PERIOD
         object.__setattr__(self, "dt_ratio", dt_ratio)
         # The largest cost one step can have; the termination penalty charges it for every step
-        # left, so ending an episode early never pays.
+        # left (times termination_weight, 1 by default), so ending an episode early never pays.
         worst = (w.depth_cap + w.alpha_weight + 4.0 * w.rudder_rate_weight) * dt_ratio
         object.__setattr__(self, "worst_step_cost", worst)
+        if w.termination_weight != 1.0:
+            worst = worst * w.termination_weight
         consts = kernels.task_constants(
             dt=self.control_period, integral_limit=INTEGRAL_LIMIT, alpha_limit=p.alpha_limit,
             body_radius=p.body_radius, depth_band=DEPTH_BAND,

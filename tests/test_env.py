@@ -109,6 +109,20 @@ def test_open_loop_from_trim_rises_045_m_in_4_s() -> None:
     assert 2.0 - info["depth"] == pytest.approx(0.45, rel=0.05)
 
 
+@pytest.mark.parametrize("weight", [1.0, 0.1])
+def test_the_termination_penalty_is_the_worst_cost_of_every_step_left(weight: float) -> None:
+    """At a broaching end the termination term is −(steps left + 1) × 5.04 × termination_weight
+    (5.04 = depth cap 4 + α weight 1 + 4 × rudder-rate weight 0.01, per 20 ms)."""
+    env = SupercavDepthEnv(params=VehicleParams(weight_ramp=((math.inf, 113.7),)),
+                           reward_weights={"termination_weight": weight})
+    out = run(env, [0.0] * 1000, options={"state": {}})
+    info = out[-1][4]
+    steps = round(info["time"] / 0.02)
+    assert info["termination"] == BROACH and steps < 200
+    expected = -(200 - steps + 1) * (4.0 + 1.0 + 0.04) * weight
+    assert info["reward_terms"]["termination"] == pytest.approx(expected, rel=1e-12)
+
+
 def test_booster_weight_ramp_broaches() -> None:
     """With the booster's k_G = 113.7 N/s the open-loop climb is about 12 m (test_dynamics):
     from 2 m the episode must end by broaching, and by nothing else."""
