@@ -3,14 +3,11 @@
 # --conf-file train/hyperparams/ppo.yml` (rl-zoo3 passes env_kwargs to gym.make as given: see
 # train/agents/README.md for the reward_weights dict).
 SupercavDepth-v0:
-  # 32 envs of 64 steps (2048 per update, as 8 of 256 were) and minibatches of 512: 15.8 s per 100k
-  # steps against 28.4 s for 8 × 256 with minibatches of 256 (fewer policy calls per env step, half
-  # the gradient steps); a full 3M run takes 9 min (553 s here, 18.6 s per 100k). At 2M steps, 8
-  # envs, minibatches of 256, the agents of seeds 0-2 beat the PID on the nominal vehicle once
-  # (seed 1), in 10 min 40 s; with this recipe seed 0 beats it on both scenarios, seed 1 does not
-  # (agents/README.md).
+  # 32 envs of 64 steps (2048 per update) and minibatches of 512, on the native vector env (the
+  # randomised vehicles in one compiled step). 2M steps: about 7.8 min of training with two runs
+  # side by side on the 2 cores (463 s of CPU). Results of every seed: docs/agents.md.
   n_envs: 32
-  n_timesteps: !!float 3e6
+  n_timesteps: !!float 2e6
   policy: 'MlpPolicy'
   # VecNormalize: reward only. The observation is already scaled to order one by the env; running
   # observation statistics (dominated by the early, wild episodes) made the policy coarse
@@ -29,7 +26,12 @@ SupercavDepth-v0:
     # The α penalty starts at 0.8 α_S instead of the default 0.6: the default charges the
     # α range the tuned PID uses in its transient (up to 0.77 α_S), which kept PPO slower
     # (RMS 0.034 m) than the PID (0.030 m); the α-limit termination penalty still guards α_S.
-    reward_weights: {alpha_margin: 0.8}
+    # The termination penalty at a tenth of the worst cost of every step left: the full one (a
+    # lump of up to -1000 against per-step costs below 1) dominated the normalised returns; a
+    # tenth still outweighs what an early end saves. Seed 1 at 2M steps: nominal 0.0310 m
+    # (PID 0.0329) and randomised 0.0513 m with it, 0.0332 m and 0.0612 m without (4 α-limit
+    # endings in 200 against 1).
+    reward_weights: {alpha_margin: 0.8, termination_weight: 0.1}
     # Train on randomised vehicles, noise and delay (the env's documented ranges): the agent
     # trained on the nominal vehicle alone ended 46 % of the "randomised" episodes by the
     # α-limit; this one 3 %, and it is also the better one on the nominal task (0.0268 m

@@ -1,16 +1,18 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 0
+seed: 3
 n_envs: 32
-vec: dummy
-total_timesteps: 3000320
+nominal_envs: 0
+vec: native
+total_timesteps: 2000896
 env_kwargs:
   reward_weights:
     alpha_margin: 0.8
+    termination_weight: 0.1
   domain_randomization: true
 hyperparams:
   n_envs: 32
-  n_timesteps: 3000000.0
+  n_timesteps: 2000000
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   n_steps: 64
@@ -26,12 +28,14 @@ hyperparams:
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
+      termination_weight: 0.1
     domain_randomization: true
 seeds:
-  model: 0
-  train_envs_first_reset: 1000000..1000031
-  eval_callback_env: 900000
+  model: 3
+  train_envs_first_reset: 1003000..1003031
+  eval_callback_env: 900003
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 0 --out /work/exp2/D_s0
-wall_clock_s: 553.3
+command: python -m train ppo --seed 3 --timesteps 2000000 --conf-file runs/hp/R2.yml
+  --out runs/R2_s3 --no-progress-bar
+wall_clock_s: 547.6

@@ -1,0 +1,41 @@
+algo: ppo
+env_id: SupercavDepth-v0
+seed: 2
+n_envs: 32
+nominal_envs: 0
+vec: native
+total_timesteps: 2000896
+env_kwargs:
+  reward_weights:
+    alpha_margin: 0.8
+    termination_weight: 0.1
+  domain_randomization: true
+hyperparams:
+  n_envs: 32
+  n_timesteps: 2000000
+  policy: MlpPolicy
+  normalize: dict(norm_obs=False, norm_reward=True)
+  n_steps: 64
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: lin_5e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), log_std_init=-1.0,
+    activation_fn=nn.Tanh)
+  env_kwargs:
+    reward_weights:
+      alpha_margin: 0.8
+      termination_weight: 0.1
+    domain_randomization: true
+seeds:
+  model: 2
+  train_envs_first_reset: 1002000..1002031
+  eval_callback_env: 900002
+resumed_from: null
+resumed_at_timesteps: null
+command: python -m train ppo --seed 2 --timesteps 2000000 --conf-file runs/hp/R2.yml
+  --out runs/R2_s2 --no-progress-bar
+wall_clock_s: 467.2
