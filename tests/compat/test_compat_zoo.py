@@ -38,8 +38,9 @@ def test_rl_zoo3_train_ppo(tmp_path: Path) -> None:
     # rl-zoo3 saved the hyperparameters it used (an OrderedDict): the file's, overrides applied.
     config = dict(yaml.unsafe_load((run_dir / "SupercavDepth-v0" / "config.yml").read_text()))
     assert (config["n_envs"], config["n_steps"], config["n_epochs"]) == (2, 128, 1)
-    assert config["env_kwargs"] == {"domain_randomization": True,
-                                    "reward_weights": {"alpha_margin": 0.8}}
+    written = yaml.safe_load((ROOT / "train/hyperparams/ppo.yml").read_text())
+    assert config["env_kwargs"] == written["SupercavDepth-v0"]["env_kwargs"]
+    assert config["env_kwargs"]["domain_randomization"] is True
     # Its Monitor files: the rollout covered whole episodes (a header, a column line, rows).
     episodes = sum(len(f.read_text().splitlines()) - 2 for f in run_dir.glob("*.monitor.csv"))
     assert episodes > 0
