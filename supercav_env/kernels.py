@@ -307,22 +307,19 @@ def step_physics(state: np.ndarray, command: np.ndarray, rate: np.ndarray, PT: n
                 new[r, i] = state[r, i]
             peak[i] = abs(al[i])
             continue
-        first, p = 0, abs(al[i])
-        if alone or (mode == 1 and peak[i] > limit):
-            first, p = _first_exit(al[i], state[3, i], state[4, i], state[5, i], command[i],
-                                   rate[i], PT, limit)
-        if alone and first == n_sub:  # α within ±α_S at every sample: the linear map
-            for r in range(6):
-                z[r] = state[r, i]
-            z[6], z[7] = command[i], rate[i]
+        if not (mode == 2 or alone or (mode == 1 and peak[i] > limit)):
+            continue  # the batched linear map holds
+        first, p = (0, abs(al[i])) if mode == 2 else _first_exit(
+            al[i], state[3, i], state[4, i], state[5, i], command[i], rate[i], PT, limit)
+        for r in range(6):
+            z[r] = state[r, i]
+        z[6], z[7] = command[i], rate[i]
+        if first == n_sub:  # alone, α within ±α_S at every sample: the linear map
             _state_row(z, PT, work[0])
             for r in range(6):
                 new[r, i] = work[0, r]
             peak[i] = p
-        elif mode == 2 or alone or (mode == 1 and peak[i] > limit):
-            for r in range(6):
-                z[r] = state[r, i]
-            z[6], z[7] = command[i], rate[i]
+        else:
             peak[i] = max(p, _switched_from(z, E_s_pow, E_b, first, n_sub, limit, work))
             for r in range(6):
                 new[r, i] = z[r]

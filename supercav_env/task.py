@@ -86,8 +86,7 @@ class Task:
         # left (times termination_weight, 1 by default), so ending an episode early never pays.
         worst = (w.depth_cap + w.alpha_weight + 4.0 * w.rudder_rate_weight) * dt_ratio
         object.__setattr__(self, "worst_step_cost", worst)
-        if w.termination_weight != 1.0:
-            worst = worst * w.termination_weight
+        worst = worst * w.termination_weight  # exact at the default 1.0
         consts = kernels.task_constants(
             dt=self.control_period, integral_limit=INTEGRAL_LIMIT, alpha_limit=p.alpha_limit,
             body_radius=p.body_radius, depth_band=DEPTH_BAND,
