@@ -238,24 +238,21 @@ def closed_loop_radii(vehicles: tuple[Any, ...], control_period: float,
     V, n = phi.shape[0], phi.shape[1]
     n_k = A_k.shape[0]
     n_p = n * (delay + 1)
-    out = np.empty(V)
-    for v in range(V):
-        meas = _measurement_rows(_Speed(speed[v]), measurements)
-        m_of = np.zeros((len(measurements), n_p))
-        m_of[:, n * delay:n * (delay + 1)] = meas
-        shift = np.zeros((n_p, n_p))
-        shift[:n, :n] = phi[v]
-        for d in range(delay):  # plant history [s_j, s_{j−1}, ..., s_{j−delay}]
-            shift[n * (d + 1):n * (d + 2), n * d:n * (d + 1)] = np.eye(n)
-        g = np.zeros((n_p, 1))
-        g[:n, 0] = gamma[v]
-        closed = np.zeros((n_p + n_k, n_p + n_k))
-        closed[:n_p, :n_p] = shift + g @ D_k @ m_of
-        closed[:n_p, n_p:] = g @ C_k
-        closed[n_p:, :n_p] = B_k @ m_of
-        closed[n_p:, n_p:] = A_k
-        out[v] = np.max(np.abs(np.linalg.eigvals(closed)))
-    return out
+    m_of = np.zeros((V, len(measurements), n_p))
+    m_of[:, :, n * delay:n * (delay + 1)] = np.stack(
+        [_measurement_rows(_Speed(s), measurements) for s in speed])
+    shift = np.zeros((V, n_p, n_p))
+    shift[:, :n, :n] = phi
+    for d in range(delay):  # plant history [s_j, s_{j−1}, ..., s_{j−delay}]
+        shift[:, n * (d + 1):n * (d + 2), n * d:n * (d + 1)] = np.eye(n)
+    g = np.zeros((V, n_p, 1))
+    g[:, :n, 0] = gamma
+    closed = np.zeros((V, n_p + n_k, n_p + n_k))  # all vehicles at once
+    closed[:, :n_p, :n_p] = shift + g @ D_k @ m_of
+    closed[:, :n_p, n_p:] = g @ C_k
+    closed[:, n_p:, :n_p] = B_k @ m_of
+    closed[:, n_p:, n_p:] = A_k
+    return np.max(np.abs(np.linalg.eigvals(closed)), axis=1)
 
 
 class _Speed:

@@ -75,6 +75,38 @@ of the observed depth error, as in `LinearMPC`) with the input shifted by the di
 a' = a + d̂ enters the nominal QP, whose bounds become −1 + d̂ ≤ a' ≤ 1 + d̂ and whose cost R
 weighs a' (the move that cancels the estimated disturbance costs nothing); the applied action is
 a = a' − d̂.
+
+Weights (`design`)
+------------------
+The requirement: the unconstrained law (the LQ law of the MPC cost, whose first move the QP
+returns where no constraint is active, on the estimate of the filter matching the delay,
+`linear_controller`) keeps the sampled linear loop stable (spectral radius < 1,
+`baselines.robust.corner_margin`) on the nominal vehicle and at all 2^11 corners of the box,
+with and without the one-step delay. The nominal MPC's weights (depth_scale 0.04 m, alpha_scale
+0.32 rad, integral_scale 1.25 m·s) with state_noise 0.3 and disturbance_noise 0.02 do not:
+radius 0.99936 nominal, 1.201 (delay 0) and 1.273 (delay 1) at the worst corner. Measured radii
+at the worst delay-1 corner: the filter is the main lever (at those weights state_noise 0.1:
+1.131, 0.03: 1.058, 0.01: 1.042); a gentler depth weight next (state_noise 0.03: depth_scale
+0.08 m 1.029, 0.16 m 1.008, 0.32 m 0.996); alpha_scale has an optimum near 0.016 rad
+(depth_scale 0.08 m, state_noise 0.06, disturbance_noise 0.05: 1.023 at 0.008 rad, 0.9987 at
+0.016, 1.0066 at 0.032; depth_scale 0.04 m, state_noise 0.03, disturbance_noise 0.05: 1.055,
+1.011, 1.038 at 0.064, 1.048 at 0.32); a larger disturbance_noise helps a little (depth_scale
+0.16 m, state_noise 0.01: 1.0030 at 0.02, 0.9974 at 0.05). On the training seeds 3000..3127 the
+filter costs RMS: at 0.04 m, 0.32 rad the mean RMS depth error is 0.0475 m with state_noise 0.3
+and 0.0632 m with 0.03 (both no α-limit ending); alpha_scale 0.016 instead of 0.32 changes it
+little (0.0474 m at state_noise 0.3). Corner-feasible sets measured there (no ending in 128;
+alpha_scale 0.016 rad, disturbance_noise 0.05 unless stated): depth_scale 0.056 m, state_noise
+0.03: 0.0680 m (nominal seeds 1000..1063: 0.0289 m); 0.08 m, 0.03: 0.0709 m; 0.04 m, 0.01 with
+disturbance_noise 0.2: 0.0755 m; 0.32 m, alpha_scale 0.32, state_noise 0.03, disturbance_noise
+0.02: 0.0790 m.
+
+`design` therefore holds alpha_scale = 0.016 rad and disturbance_noise = 0.05 (`SEARCH_FIXED`)
+and integral_scale, horizon and inter-sample points at the nominal MPC's, checks the corners
+of every point of the grid `WEIGHT_SEARCH` (state_noise 0.03..0.24 × depth_scale 0.04..0.16 m),
+runs the randomised training seeds only for the most aggressive feasible point of each
+state_noise (the smallest feasible depth_scale) and keeps the lowest robust objective (mean RMS
++ 10 m × the fraction of α-limit endings, `baselines.tune.robust_objective`). The provenance
+records every point's radii, the training objective of those run and the winner's figures.
 """
 
 from __future__ import annotations
@@ -398,55 +430,6 @@ SOFT_SEARCH = (
 """How `ROBUST_MARGIN` and `SOFT_DEFAULTS` were chosen (recorded in the provenance)."""
 
 
-def design(verbose: bool = True) -> dict[str, Any]:
-    """The ``mpc_robust`` entry: the nominal MPC's weights and horizon (``optimal_weights.json``,
-    not tuned again: a randomised MPC episode costs about a second, and the tightening, the soft
-    constraint and the filter are what change), `ROBUST_MARGIN`, `SOFT_DEFAULTS`, `KF_DEFAULTS`,
-    κ, and its figures on the robust tuners' training and held-out seeds."""
-    import time
-
-    import gymnasium as gym
-
-    from .robust import ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS, robust_provenance
-    from .rollout import simulate
-    from .tune import TEST_SEEDS
-    from .tune_optimal import default_weights
-
-    t = time.perf_counter()
-    nominal_mpc = {k: v for k, v in default_weights("LinearMPC").items() if k != "relax_steps"}
-    gains = {**nominal_mpc, "alpha_margin": ROBUST_MARGIN, **SOFT_DEFAULTS, **KF_DEFAULTS}
-    env = gym.make("SupercavDepth-v0", **ROBUST_ENV_KWARGS)
-    model = NominalModel.from_env(env)
-    train = simulate(RobustMPC(model, **gains), env, ROBUST_TRAIN_SEEDS).summary()
-    check = simulate(RobustMPC(model, **gains), env, ROBUST_CHECK_SEEDS).summary()
-    nominal = simulate(RobustMPC(model, **gains), gym.make("SupercavDepth-v0"),
-                       TEST_SEEDS).summary()
-    entry = {"gains": gains, "provenance": {
-        **robust_provenance("python -m baselines.robust_mpc"),
-        "objective": ("none (not tuned by a search): the nominal MPC's weights; alpha_margin and "
-                      "the slack weights chosen by hand, see search"),
-        "search": SOFT_SEARCH,
-        "osqp_settings": ROBUST_OSQP_SETTINGS,
-        "kappa": alpha_gain_ratio(model.params),
-        "runtime_s": round(time.perf_counter() - t, 1),
-        "train": train, "test_randomised": check, "test_nominal": nominal}}
-    if verbose:
-        print(f"mpc_robust {gains}\n  kappa {entry['provenance']['kappa']:.4f}\n"
-              f"  randomised train {train}\n  randomised test {check}\n"
-              f"  nominal test {nominal}", flush=True)
-    return {"mpc_robust": entry}
-
-
-if __name__ == "__main__":
-    import sys
-
-    from .robust import write_entries
-
-    write_entries(design())
-    print("wrote mpc_robust to robust_gains.json")
-    sys.exit(0)
-
-
 def linear_controller(ctrl: RobustMPC, delay: int) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]:
     """(A_k, B_k, C_k, D_k) of the unconstrained law of ``ctrl`` with the delay-``delay`` filter,
     for `baselines.robust.closed_loop_radius`: the state ξ_j = [x̂_{j−1}, I_{j−1}], the prior
@@ -475,3 +458,150 @@ def linear_controller(ctrl: RobustMPC, delay: int) -> tuple[tuple[np.ndarray, ..
     # the model's deviations are from the nominal trim; the measured θ, α, k deviations likewise
     return ((M, Nm, (G @ M)[None, :], (G @ Nm)[None, :]),
             ("depth_error", "theta", "alpha", "omega", "rudder"))
+
+
+WEIGHT_SEARCH = {"state_noise": (0.03, 0.06, 0.12, 0.24),
+                 "depth_scale": tuple(0.04 * 2.0 ** (k / 2) for k in range(5))}
+"""Grid of `design`: the filters' ``state_noise`` (-) and the depth weight's Bryson scale
+``depth_scale`` (m, 0.04 · √2^(0..4), from the nominal MPC's 0.04 towards gentler loops)."""
+SEARCH_FIXED = {"alpha_scale": 0.016, "disturbance_noise": 0.05}
+"""The weights `design` holds fixed (module docstring): ``alpha_scale`` (rad) and the filters'
+``disturbance_noise`` (action units per step)."""
+
+
+class _Law:
+    """What `linear_controller` reads of a `RobustMPC` (the filters, the LQ law of the cost and
+    the model), built without the QP for the corner checks of `design`."""
+
+    def __init__(self, model: NominalModel, sigma: np.ndarray, gains: dict[str, Any]) -> None:
+        from .lqi import LQI
+
+        self.model = model
+        self.kf = kalman_gains(model, sigma, gains["state_noise"], gains["disturbance_noise"])
+        self.lq = LQI(model, gains["depth_scale"], gains["alpha_scale"], gains["integral_scale"])
+
+
+def unconstrained_radii(ctrl: Any) -> dict[str, float]:
+    """`baselines.robust.corner_margin` of the unconstrained law of ``ctrl`` (`linear_controller`)
+    with the filter matching each delay: {"nominal_d0", "corners_d0", "nominal_d1",
+    "corners_d1"}."""
+    from .robust import corner_margin
+
+    out: dict[str, float] = {}
+    for d in (0, 1):
+        K, meas = linear_controller(ctrl, d)
+        out.update(corner_margin(K, meas, ctrl.model.params, delays=(d,)))
+    return out
+
+
+def design(verbose: bool = True, axes: dict[str, tuple[float, ...]] | None = None,
+           seeds: tuple[int, ...] | None = None) -> dict[str, Any]:
+    """The ``mpc_robust`` entry (module docstring, "Weights"): over the grid ``axes`` (default
+    `WEIGHT_SEARCH`) with `SEARCH_FIXED`, the nominal MPC's integral_scale, horizon and
+    inter-sample points, `ROBUST_MARGIN` and `SOFT_DEFAULTS`, the corner check of every point
+    (`unconstrained_radii`, radius < 1 everywhere: feasible); per state_noise the smallest
+    feasible depth_scale runs the randomised training ``seeds`` (default 3000..3127) and the
+    lowest robust objective (`baselines.tune.robust_objective`) wins. Reports κ, the grid's
+    radii and the winner's figures on the training and held-out seeds."""
+    import time
+
+    import gymnasium as gym
+
+    from .robust import ROBUST_CHECK_SEEDS, ROBUST_ENV_KWARGS, ROBUST_TRAIN_SEEDS, robust_provenance
+    from .rollout import simulate
+    from .tune import CORNER_NOTE, TEST_SEEDS, evaluate, frontier, robust_objective
+    from .tune_optimal import _builder, default_weights
+
+    t = time.perf_counter()
+    axes = WEIGHT_SEARCH if axes is None else axes
+    seeds = ROBUST_TRAIN_SEEDS if seeds is None else tuple(seeds)
+    nominal_mpc = default_weights("LinearMPC")
+    env = gym.make("SupercavDepth-v0", **ROBUST_ENV_KWARGS)
+    model = NominalModel.from_env(env)
+    sigma = measurement_noise(gym.make("SupercavDepth-v0",
+                                       control_period=model.control_period).unwrapped.task)
+
+    def gains_of(depth_scale: float, state_noise: float) -> dict[str, Any]:
+        return {"depth_scale": float(depth_scale), "alpha_scale": SEARCH_FIXED["alpha_scale"],
+                "integral_scale": nominal_mpc["integral_scale"],
+                "horizon": nominal_mpc["horizon"], "alpha_margin": ROBUST_MARGIN,
+                "intersample": nominal_mpc["intersample"], **SOFT_DEFAULTS,
+                "state_noise": float(state_noise),
+                "disturbance_noise": SEARCH_FIXED["disturbance_noise"],
+                "delay_prior": KF_DEFAULTS["delay_prior"]}
+
+    grid: list[dict[str, Any]] = []
+    points: list[dict[str, float]] = []
+    for sn in axes["state_noise"]:
+        first = None
+        for ds in sorted(axes["depth_scale"]):
+            r = unconstrained_radii(_Law(model, sigma, gains_of(ds, sn)))
+            grid.append({"state_noise": float(sn), "depth_scale": float(ds), **r})
+            if first is None and max(r.values()) < 1.0:
+                first = {"depth_scale": float(ds), "state_noise": float(sn)}
+        if first is not None:
+            points.append(first)
+    if not points:
+        raise RuntimeError("no weight set of the grid is stable at every corner")
+    fixed = {k: v for k, v in gains_of(0.0, 0.0).items() if k not in points[0]}
+    history = list(zip(points, evaluate(_builder(RobustMPC, model, len(seeds), fixed), env,
+                                        points, seeds, robust_objective)))
+    for point, res in history:
+        row = next(g for g in grid if g["state_noise"] == point["state_noise"]
+                   and g["depth_scale"] == point["depth_scale"])
+        row["train_objective"] = res["objective"]
+        if verbose:
+            print(f"  {point} train {res}", flush=True)
+    best, train = min(history, key=lambda pr: pr[1]["objective"])
+    gains = gains_of(best["depth_scale"], best["state_noise"])
+    radii = next({k: g[k] for k in ("nominal_d0", "corners_d0", "nominal_d1", "corners_d1")}
+                 for g in grid if g["state_noise"] == best["state_noise"]
+                 and g["depth_scale"] == best["depth_scale"])
+    check = simulate(RobustMPC(model, **gains), env, ROBUST_CHECK_SEEDS).summary()
+    nominal = simulate(RobustMPC(model, **gains), gym.make("SupercavDepth-v0"),
+                       TEST_SEEDS).summary()
+    entry = {"gains": gains, "provenance": {
+        **robust_provenance("python -m baselines.robust_mpc"),
+        "search": (f"{len(grid)} weight sets checked at the corners: state_noise "
+                   f"{list(axes['state_noise'])} x depth_scale "
+                   f"{[round(float(x), 6) for x in sorted(axes['depth_scale'])]} m, alpha_scale "
+                   f"{SEARCH_FIXED['alpha_scale']} rad, disturbance_noise "
+                   f"{SEARCH_FIXED['disturbance_noise']}, integral_scale "
+                   f"{nominal_mpc['integral_scale']} m s fixed; per state_noise the smallest "
+                   f"feasible depth_scale ({len(points)} sets) run the training seeds; the lowest "
+                   f"objective wins"),
+        "train_seeds_used": f"{seeds[0]}..{seeds[-1]} ({len(seeds)} randomised)",
+        "corner_constraint": (CORNER_NOTE + "; the law: the LQ law of the MPC cost on the "
+                              "estimate of the Kalman filter matching the delay "
+                              "(linear_controller)"),
+        "nominal_constraint": "none",
+        "corner_radius": radii,
+        "grid": grid,
+        "frontier": frontier(history),
+        "alpha_margin_and_slack": SOFT_SEARCH,
+        "osqp_settings": ROBUST_OSQP_SETTINGS,
+        "kappa": alpha_gain_ratio(model.params),
+        "runtime_s": round(time.perf_counter() - t, 1),
+        "train": train, "test_randomised": check, "test_nominal": nominal}}
+    if verbose:
+        print(f"mpc_robust {gains}\n  kappa {entry['provenance']['kappa']:.4f}\n"
+              f"  corner radii {radii}\n  randomised train {train}\n"
+              f"  randomised test {check}\n  nominal test {nominal}", flush=True)
+    return {"mpc_robust": entry}
+
+
+if __name__ == "__main__":
+    import argparse
+    import sys
+
+    from .robust import write_entries
+
+    parser = argparse.ArgumentParser(prog="python -m baselines.robust_mpc",
+                                     description="choose the mpc_robust weights (design)")
+    parser.add_argument("--dry-run", action="store_true", help="print, do not write the file")
+    args = parser.parse_args()
+    entries = design()
+    if not args.dry_run:
+        write_entries(entries)
+        print("wrote mpc_robust to robust_gains.json")
+    sys.exit(0)

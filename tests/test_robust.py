@@ -360,3 +360,21 @@ def test_mpc_unconstrained_law_nominal_stable_corners_not(env: gym.Env) -> None:
         r = corner_margin(K, meas, ctrl.model.params, delays=(delay,))
         assert r[f"nominal_d{delay}"] == pytest.approx(0.99936, abs=1e-4)
         assert r[f"corners_d{delay}"] == pytest.approx(corner, abs=0.01)
+
+
+def test_mpc_design_grid_has_a_corner_stable_point(env: gym.Env) -> None:
+    """A point of `design`'s grid (depth_scale 0.04·√2 m, state_noise 0.03, `SEARCH_FIXED`):
+    its unconstrained law is stable on the nominal vehicle and at every corner, with and without
+    the delay (radius 0.99910, the integral mode); the shipped weights' law is not (1.20, 1.27)."""
+    from baselines.robust_mpc import SEARCH_FIXED, _Law, measurement_noise, unconstrained_radii
+
+    ctrl = RobustMPC.from_env(env)
+    sigma = measurement_noise(env.unwrapped.task)
+    point = {**ctrl.default_gains(), **SEARCH_FIXED, "depth_scale": 0.04 * 2 ** 0.5,
+             "state_noise": 0.03}
+    r = unconstrained_radii(_Law(ctrl.model, sigma, point))
+    assert max(r.values()) < 1.0
+    assert r["corners_d1"] == pytest.approx(0.99910, abs=1e-4)
+    shipped = unconstrained_radii(ctrl)
+    assert shipped["corners_d0"] == pytest.approx(1.20, abs=0.01)
+    assert shipped["corners_d1"] == pytest.approx(1.27, abs=0.01)
