@@ -309,7 +309,9 @@ def test_mpc_soft_qp_exact_where_the_hard_one_is_feasible(env: gym.Env) -> None:
     tight = {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 100_000}
     soft = RobustMPC.from_env(env, osqp_settings=tight)
     hard = LinearMPC.from_env(env, alpha_margin=soft.alpha_margin, relax_steps=0,
-                              osqp_settings=tight)
+                              osqp_settings=tight, depth_scale=soft.depth_scale,
+                              alpha_scale=soft.alpha_scale, integral_scale=soft.integral_scale,
+                              horizon=soft.horizon, intersample=soft.intersample)
     n_x, n_a = N_Z * (hard.horizon + 1), hard.horizon * hard.intersample
     hard._l[n_x:n_x + n_a], hard._u[n_x:n_x + n_a] = soft._alpha_lo, soft._alpha_hi
     soft._resize(1)
@@ -334,7 +336,7 @@ def test_mpc_cost_per_step_bounded_by_the_cap(renv: gym.Env) -> None:
     from baselines.rollout import run_episodes
 
     ctrl = RobustMPC.from_env(renv)
-    run_episodes(ctrl, [3503])  # a check seed: delay 1, α gain near κ times the nominal
+    run_episodes(ctrl, [3510])  # a check seed whose QPs stop at the cap in 3 of 200 steps
     assert ctrl.fallback_count == 0
     assert 0 < ctrl.capped_count < ctrl.solve_count
 
@@ -347,34 +349,31 @@ def test_load_policy_names(env: gym.Env) -> None:
         assert isinstance(load_policy(spec, env), cls)
 
 
-def test_mpc_unconstrained_law_nominal_stable_corners_not(env: gym.Env) -> None:
-    """The robust MPC's unconstrained law (LQ of the nominal MPC's weights on the filter's
-    estimate) is stable on the nominal vehicle with the matching filter (radius 0.99936: the
-    integral mode), and not at every corner (radius 1.20 without delay, 1.27 with): what keeps
-    its episodes bounded there is the tightened α constraint, not the linear loop."""
-    from baselines.robust_mpc import linear_controller
+def test_mpc_unconstrained_law_stable_at_every_corner(env: gym.Env) -> None:
+    """The robust MPC's unconstrained law (the LQ law of its cost on the estimate of the filter
+    matching the delay) keeps the linear loop stable on the nominal vehicle and at every corner
+    of the box, with and without the one-step delay: worst radius 0.99745 without delay and
+    0.99809 with it (the integral mode, 0.99744 on the nominal vehicle)."""
+    from baselines.robust_mpc import unconstrained_radii
 
-    ctrl = RobustMPC.from_env(env)
-    for delay, corner in ((0, 1.20), (1, 1.27)):
-        K, meas = linear_controller(ctrl, delay)
-        r = corner_margin(K, meas, ctrl.model.params, delays=(delay,))
-        assert r[f"nominal_d{delay}"] == pytest.approx(0.99936, abs=1e-4)
-        assert r[f"corners_d{delay}"] == pytest.approx(corner, abs=0.01)
+    r = unconstrained_radii(RobustMPC.from_env(env))
+    assert max(r.values()) < 1.0
+    assert r["corners_d0"] == pytest.approx(0.99745, abs=1e-4)
+    assert r["corners_d1"] == pytest.approx(0.99809, abs=1e-4)
+    assert r["nominal_d0"] == pytest.approx(0.99744, abs=1e-4)
 
 
-def test_mpc_design_grid_has_a_corner_stable_point(env: gym.Env) -> None:
-    """A point of `design`'s grid (depth_scale 0.04·√2 m, state_noise 0.03, `SEARCH_FIXED`):
-    its unconstrained law is stable on the nominal vehicle and at every corner, with and without
-    the delay (radius 0.99910, the integral mode); the shipped weights' law is not (1.20, 1.27)."""
-    from baselines.robust_mpc import SEARCH_FIXED, _Law, measurement_noise, unconstrained_radii
+def test_mpc_nominal_weights_unstable_at_a_corner(env: gym.Env) -> None:
+    """What the search fixes: the nominal MPC's weights (depth_scale 0.04 m, alpha_scale
+    0.32 rad) with the filter of state_noise 0.3, disturbance_noise 0.02 keep the nominal loop
+    stable (radius 0.99936) but not every corner (1.20 without delay, 1.27 with)."""
+    from baselines.robust_mpc import _Law, measurement_noise, unconstrained_radii
 
     ctrl = RobustMPC.from_env(env)
     sigma = measurement_noise(env.unwrapped.task)
-    point = {**ctrl.default_gains(), **SEARCH_FIXED, "depth_scale": 0.04 * 2 ** 0.5,
-             "state_noise": 0.03}
+    point = {**ctrl.default_gains(), "depth_scale": 0.04, "alpha_scale": 0.32,
+             "state_noise": 0.3, "disturbance_noise": 0.02}
     r = unconstrained_radii(_Law(ctrl.model, sigma, point))
-    assert max(r.values()) < 1.0
-    assert r["corners_d1"] == pytest.approx(0.99910, abs=1e-4)
-    shipped = unconstrained_radii(ctrl)
-    assert shipped["corners_d0"] == pytest.approx(1.20, abs=0.01)
-    assert shipped["corners_d1"] == pytest.approx(1.27, abs=0.01)
+    assert r["nominal_d0"] == pytest.approx(0.99936, abs=1e-4)
+    assert r["corners_d0"] == pytest.approx(1.20, abs=0.01)
+    assert r["corners_d1"] == pytest.approx(1.27, abs=0.01)
