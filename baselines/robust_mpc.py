@@ -107,6 +107,8 @@ runs the randomised training seeds only for the most aggressive feasible point o
 state_noise (the smallest feasible depth_scale) and keeps the lowest robust objective (mean RMS
 + 10 m × the fraction of α-limit endings, `baselines.tune.robust_objective`). The provenance
 records every point's radii, the training objective of those run and the winner's figures.
+The winner (`robust_gains.json`): depth_scale 0.16 m, state_noise 0.12, worst radius 0.99745
+without and 0.99809 with the delay; mean RMS 0.0583 m on the training seeds, no α-limit ending.
 """
 
 from __future__ import annotations

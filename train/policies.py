@@ -17,8 +17,8 @@ spec                        policy
                             sensitivity); built for the 20 ms period only
 ``ppo``, ``sac``            the shipped agents in ``train/agents/{ppo,sac}/``; with ``env`` at
                             another control period, the shipped agent trained at that period
-                            (``train/agents/ppo_240ms/`` for the paper's 240 ms), as a classical
-                            controller is designed for the env it is given
+                            (``train/agents/{ppo,sac}_240ms/`` for the paper's 240 ms), as a
+                            classical controller is designed for the env it is given
 ``ppo=PATH``, ``sac=PATH``  a run folder of ``python -m train ppo|sac`` (or its ``model.zip``,
                             or a checkpoint ``.zip`` beside its ``*_vecnormalize_*`` file), or
                             an rl-zoo3 log folder (``logs/ppo/SupercavDepth-v0_1``)

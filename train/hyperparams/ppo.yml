@@ -3,9 +3,11 @@
 # --conf-file train/hyperparams/ppo.yml` (rl-zoo3 passes env_kwargs to gym.make as given: see
 # train/agents/README.md for the reward_weights dict).
 SupercavDepth-v0:
-  # 32 envs of 64 steps (2048 per update) and minibatches of 512, on the native vector env (the
-  # randomised vehicles in one compiled step). 2M steps: about 7.8 min of training with two runs
-  # side by side on the 2 cores (463 s of CPU). Results of every seed: docs/agents.md.
+  # 32 envs of 64 steps (2048 per update) and minibatches of 1024, on the native vector env (the
+  # randomised vehicles in one compiled step). 2M steps, 5 min 20 s of training alone on the 2
+  # cores. Minibatches of 512 (40 gradient steps per update, learning rate lin_5e-4): 6 min 18 s,
+  # 2 of 6 seeds beating the PID on both scenarios with no α-limit ending, against 4 of 6 here,
+  # though its mean over seeds was better (one seed here failed). Every seed: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 2e6
   policy: 'MlpPolicy'
@@ -14,11 +16,11 @@ SupercavDepth-v0:
   # (RMS 0.057 m with, 0.034 m without, same settings otherwise). gamma follows `gamma`.
   normalize: "dict(norm_obs=False, norm_reward=True)"
   n_steps: 64             # per env: 2048 steps (about 10 episodes of 200 steps) per update
-  batch_size: 512
+  batch_size: 1024
   n_epochs: 10
   gamma: 0.99             # horizon about 100 steps (2 s), the transient lasts about 0.5 s
   gae_lambda: 0.95
-  learning_rate: lin_5e-4  # linear decay to 0: the deterministic policy settles at the end
+  learning_rate: lin_7e-4  # linear decay to 0: the deterministic policy settles at the end
   clip_range: 0.2
   ent_coef: 0.0
   policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), log_std_init=-1.0, activation_fn=nn.Tanh)"

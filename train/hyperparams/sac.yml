@@ -2,20 +2,30 @@
 # and by `python -m rl_zoo3.train --algo sac --env SupercavDepth-v0 --gym-packages supercav_env
 # --conf-file train/hyperparams/sac.yml`.
 SupercavDepth-v0:
-  n_envs: 1
-  n_timesteps: !!float 6e4
+  # 32 envs on the native vector env, one gradient step of 1024 samples per 32 env steps: the
+  # env steps are almost free and a SAC gradient step (three nets, three Adam steps) costs about
+  # 18 ms on one core here, so the budget is gradient steps (30 000 over 960k env steps), each
+  # on a large batch, with a replay of diverse data. Results of every seed: docs/agents.md.
+  n_envs: 32
+  n_timesteps: !!float 9.6e5
   policy: 'MlpPolicy'
-  # No observation normalisation (the env scales it, see ppo.yml); rewards as they are.
-  normalize: "dict(norm_obs=False, norm_reward=False)"
-  learning_rate: !!float 7.3e-4
-  buffer_size: 100000
-  batch_size: 256
-  learning_starts: 2000
-  gamma: 0.99
+  # Rewards normalised (the replay buffer keeps raw rewards and scales them at sampling): raw
+  # per-step costs near the target are about 0.01, the size of the entropy bonus.
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  learning_rate: lin_1e-3  # linear decay to 0: at a constant rate the final policy was worse
+                           # than its own checkpoint at 400k steps (0.054 m against 0.038 m)
+  buffer_size: 1000000
+  batch_size: 1024
+  learning_starts: 10000
+  gamma: 0.98
   tau: 0.02
-  train_freq: 8
-  gradient_steps: 8
+  train_freq: 1
+  gradient_steps: 1
   ent_coef: 'auto'
-  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0)"
+  # Below the default −1: the tanh squashing's entropy term pulls the mean action toward 0,
+  # which made the earlier agent a softer controller than its own critic asked for.
+  target_entropy: -3.0
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))"
   env_kwargs:
-    reward_weights: {alpha_margin: 0.8}   # as ppo.yml
+    reward_weights: {alpha_margin: 0.8, termination_weight: 0.1}   # as ppo.yml
+    domain_randomization: true

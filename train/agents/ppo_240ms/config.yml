@@ -1,21 +1,21 @@
 algo: ppo
 env_id: SupercavDepth-v0
 seed: 0
-n_envs: 8
-vec: dummy
+n_envs: 32
+nominal_envs: 0
+vec: native
 total_timesteps: 1001472
 env_kwargs:
   reward_weights:
     alpha_margin: 0.8
-  domain_randomization: true
   control_period: 0.24
 hyperparams:
-  n_envs: 8
-  n_timesteps: 1000000
+  n_envs: 32
+  n_timesteps: 1000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
-  n_steps: 256
-  batch_size: 256
+  n_steps: 64
+  batch_size: 512
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
@@ -27,14 +27,14 @@ hyperparams:
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
-    domain_randomization: true
+      termination_weight: 1.0
     control_period: 0.24
 seeds:
   model: 0
-  train_envs_first_reset: 1000000..1000007
+  train_envs_first_reset: 1000000..1000031
   eval_callback_env: 900000
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 0 --timesteps 1000000 --env-kwargs control_period=0.24
-  domain_randomization=true --out /work/exp/p240_s0_1M --no-progress-bar
-wall_clock_s: 1028.2
+command: python -m train ppo --seed 0 --conf-file runs/hp/T3.yml --out runs/T3_s0
+  --no-progress-bar
+wall_clock_s: 343.0

@@ -1,35 +1,42 @@
 algo: sac
 env_id: SupercavDepth-v0
-seed: 0
-n_envs: 1
-vec: dummy
-total_timesteps: 60000
+seed: 4
+n_envs: 32
+nominal_envs: 0
+vec: native
+total_timesteps: 960000
 env_kwargs:
   reward_weights:
     alpha_margin: 0.8
+    termination_weight: 0.1
+  domain_randomization: true
 hyperparams:
-  n_envs: 1
-  n_timesteps: 60000.0
+  n_envs: 32
+  n_timesteps: 960000.0
   policy: MlpPolicy
-  normalize: dict(norm_obs=False, norm_reward=False)
-  learning_rate: 0.00073
-  buffer_size: 100000
-  batch_size: 256
-  learning_starts: 2000
-  gamma: 0.99
+  normalize: dict(norm_obs=False, norm_reward=True)
+  learning_rate: lin_1e-3
+  buffer_size: 1000000
+  batch_size: 1024
+  learning_starts: 10000
+  gamma: 0.98
   tau: 0.02
-  train_freq: 8
-  gradient_steps: 8
+  train_freq: 1
+  gradient_steps: 1
   ent_coef: auto
-  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0)
+  target_entropy: -3.0
+  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
+      termination_weight: 0.1
+    domain_randomization: true
 seeds:
-  model: 0
-  train_envs_first_reset: 1000000..1000000
-  eval_callback_env: 900000
+  model: 4
+  train_envs_first_reset: 1004000..1004031
+  eval_callback_env: 900004
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 0 --out /tmp/final_sac --no-progress-bar
-wall_clock_s: 1058.0
+command: python -m train sac --seed 4 --conf-file runs/hp/S2.yml --out runs/S2_s4
+  --no-progress-bar
+wall_clock_s: 997.0

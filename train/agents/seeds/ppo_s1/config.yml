@@ -12,15 +12,15 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   n_envs: 32
-  n_timesteps: 2000000
+  n_timesteps: 2000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   n_steps: 64
-  batch_size: 512
+  batch_size: 1024
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
-  learning_rate: lin_5e-4
+  learning_rate: lin_7e-4
   clip_range: 0.2
   ent_coef: 0.0
   policy_kwargs: dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), log_std_init=-1.0,
@@ -36,6 +36,6 @@ seeds:
   eval_callback_env: 900001
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 1 --timesteps 2000000 --conf-file runs/hp/R2.yml
-  --out runs/R2_s1 --no-progress-bar
-wall_clock_s: 688.7
+command: python -m train ppo --seed 1 --conf-file runs/hp/P2.yml --out runs/P2_s1
+  --no-progress-bar
+wall_clock_s: 542.0
