@@ -121,7 +121,7 @@ import scipy.linalg
 import scipy.sparse as sp
 
 from .controllers import NominalModel
-from .lqi import N_Z, _zoh_pair
+from .lqi import LQI, N_Z, _zoh_pair
 from .mpc import MPC_DEFAULTS, LinearMPC
 from .robust import DESIGN_PERIOD, check_period, corner_params, robust_gains
 
@@ -432,18 +432,21 @@ SOFT_SEARCH = (
 """How `ROBUST_MARGIN` and `SOFT_DEFAULTS` were chosen (recorded in the provenance)."""
 
 
-def linear_controller(ctrl: RobustMPC, delay: int) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]:
-    """(A_k, B_k, C_k, D_k) of the unconstrained law of ``ctrl`` with the delay-``delay`` filter,
-    for `baselines.robust.closed_loop_radius`: the state ξ_j = [x̂_{j−1}, I_{j−1}], the prior
-    A x̂ + B a_{j−1} with a_{j−1} = −K_s ŝ_{j−1} − K_I I_{j−1} − d̂_{j−1} (the QP's first move when
-    no constraint is active, shifted back by d̂), the update x̂_j = (I − LC) prior + L y_j, then
+def linear_controller(model: NominalModel, kf: dict[int, dict[str, Any]], lq: Any, delay: int
+                      ) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]:
+    """(A_k, B_k, C_k, D_k) of the unconstrained law of a `RobustMPC` (its ``model``, filters
+    ``kf`` of `kalman_gains` and LQ law ``lq`` of its cost, a `baselines.LQI`) with the
+    delay-``delay`` filter, for `baselines.robust.closed_loop_radius`: the state
+    ξ_j = [x̂_{j−1}, I_{j−1}], the prior A x̂ + B a_{j−1} with
+    a_{j−1} = −K_s ŝ_{j−1} − K_I I_{j−1} − d̂_{j−1} (the QP's first move when no constraint is
+    active, shifted back by d̂), the update x̂_j = (I − LC) prior + L y_j, then
     I_j = I_{j−1} + Δt e_j and a_j = −K_s ŝ_j − d̂_j − K_I I_j. Constraints, clip and the choice
     between the two filters left out."""
-    f = ctrl.kf[delay]
+    f = kf[delay]
     A, B, C, L = f["A"], f["B"], f["C"], f["L"]
     n = A.shape[0]
-    K = np.asarray(ctrl.lq.K, dtype=float)[0]
-    dt = ctrl.model.control_period
+    K = np.asarray(lq.K, dtype=float)[0]
+    dt = model.control_period
     G = np.zeros(n + 1)  # a as a function of [x̂, I]
     G[:N_S], G[N_S], G[n] = -K[:N_S], -1.0, -K[N_S]
     prior = np.zeros((n, n + 1))
@@ -467,32 +470,24 @@ WEIGHT_SEARCH = {"state_noise": (0.03, 0.06, 0.12, 0.24),
 """Grid of `design`: the filters' ``state_noise`` (-) and the depth weight's Bryson scale
 ``depth_scale`` (m, 0.04 · √2^(0..4), from the nominal MPC's 0.04 towards gentler loops)."""
 SEARCH_FIXED = {"alpha_scale": 0.016, "disturbance_noise": 0.05}
+RADII = ("nominal_d0", "corners_d0", "nominal_d1", "corners_d1")
+"""The keys of `unconstrained_radii`."""
 """The weights `design` holds fixed (module docstring): ``alpha_scale`` (rad) and the filters'
 ``disturbance_noise`` (action units per step)."""
 
 
-class _Law:
-    """What `linear_controller` reads of a `RobustMPC` (the filters, the LQ law of the cost and
-    the model), built without the QP for the corner checks of `design`."""
-
-    def __init__(self, model: NominalModel, sigma: np.ndarray, gains: dict[str, Any]) -> None:
-        from .lqi import LQI
-
-        self.model = model
-        self.kf = kalman_gains(model, sigma, gains["state_noise"], gains["disturbance_noise"])
-        self.lq = LQI(model, gains["depth_scale"], gains["alpha_scale"], gains["integral_scale"])
-
-
-def unconstrained_radii(ctrl: Any) -> dict[str, float]:
-    """`baselines.robust.corner_margin` of the unconstrained law of ``ctrl`` (`linear_controller`)
-    with the filter matching each delay: {"nominal_d0", "corners_d0", "nominal_d1",
-    "corners_d1"}."""
+def unconstrained_radii(model: NominalModel, kf: dict[int, dict[str, Any]], lq: Any
+                        ) -> dict[str, float]:
+    """`baselines.robust.corner_margin` of the unconstrained law (`linear_controller`) with the
+    filter matching each delay: {"nominal_d0", "corners_d0", "nominal_d1", "corners_d1"}. For a
+    built controller: ``unconstrained_radii(ctrl.model, ctrl.kf, ctrl.lq)``; `design` passes the
+    filters and the LQ law alone, without building the QP."""
     from .robust import corner_margin
 
     out: dict[str, float] = {}
     for d in (0, 1):
-        K, meas = linear_controller(ctrl, d)
-        out.update(corner_margin(K, meas, ctrl.model.params, delays=(d,)))
+        K, meas = linear_controller(model, kf, lq, d)
+        out.update(corner_margin(K, meas, model.params, delays=(d,)))
     return out
 
 
@@ -532,33 +527,31 @@ def design(verbose: bool = True, axes: dict[str, tuple[float, ...]] | None = Non
                 "disturbance_noise": SEARCH_FIXED["disturbance_noise"],
                 "delay_prior": KF_DEFAULTS["delay_prior"]}
 
-    grid: list[dict[str, Any]] = []
+    grid: dict[tuple[float, float], dict[str, Any]] = {}  # (state_noise, depth_scale) → row
     points: list[dict[str, float]] = []
     for sn in axes["state_noise"]:
-        first = None
         for ds in sorted(axes["depth_scale"]):
-            r = unconstrained_radii(_Law(model, sigma, gains_of(ds, sn)))
-            grid.append({"state_noise": float(sn), "depth_scale": float(ds), **r})
-            if first is None and max(r.values()) < 1.0:
-                first = {"depth_scale": float(ds), "state_noise": float(sn)}
-        if first is not None:
-            points.append(first)
+            g = gains_of(ds, sn)
+            r = unconstrained_radii(
+                model, kalman_gains(model, sigma, g["state_noise"], g["disturbance_noise"]),
+                LQI(model, g["depth_scale"], g["alpha_scale"], g["integral_scale"]))
+            grid[float(sn), float(ds)] = {"state_noise": float(sn), "depth_scale": float(ds), **r}
+        feasible = [ds for (s, ds), row in grid.items()
+                    if s == float(sn) and max(row[k] for k in RADII) < 1.0]
+        if feasible:
+            points.append({"depth_scale": min(feasible), "state_noise": float(sn)})
     if not points:
         raise RuntimeError("no weight set of the grid is stable at every corner")
-    fixed = {k: v for k, v in gains_of(0.0, 0.0).items() if k not in points[0]}
+    fixed = {k: v for k, v in gains_of(**points[0]).items() if k not in points[0]}
     history = list(zip(points, evaluate(_builder(RobustMPC, model, len(seeds), fixed), env,
                                         points, seeds, robust_objective)))
     for point, res in history:
-        row = next(g for g in grid if g["state_noise"] == point["state_noise"]
-                   and g["depth_scale"] == point["depth_scale"])
-        row["train_objective"] = res["objective"]
+        grid[point["state_noise"], point["depth_scale"]]["train_objective"] = res["objective"]
         if verbose:
             print(f"  {point} train {res}", flush=True)
     best, train = min(history, key=lambda pr: pr[1]["objective"])
     gains = gains_of(best["depth_scale"], best["state_noise"])
-    radii = next({k: g[k] for k in ("nominal_d0", "corners_d0", "nominal_d1", "corners_d1")}
-                 for g in grid if g["state_noise"] == best["state_noise"]
-                 and g["depth_scale"] == best["depth_scale"])
+    radii = {k: grid[best["state_noise"], best["depth_scale"]][k] for k in RADII}
     check = simulate(RobustMPC(model, **gains), env, ROBUST_CHECK_SEEDS).summary()
     nominal = simulate(RobustMPC(model, **gains), gym.make("SupercavDepth-v0"),
                        TEST_SEEDS).summary()
@@ -578,7 +571,7 @@ def design(verbose: bool = True, axes: dict[str, tuple[float, ...]] | None = Non
                               "(linear_controller)"),
         "nominal_constraint": "none",
         "corner_radius": radii,
-        "grid": grid,
+        "grid": list(grid.values()),
         "frontier": frontier(history),
         "alpha_margin_and_slack": SOFT_SEARCH,
         "osqp_settings": ROBUST_OSQP_SETTINGS,

@@ -356,7 +356,8 @@ def test_mpc_unconstrained_law_stable_at_every_corner(env: gym.Env) -> None:
     0.99809 with it (the integral mode, 0.99744 on the nominal vehicle)."""
     from baselines.robust_mpc import unconstrained_radii
 
-    r = unconstrained_radii(RobustMPC.from_env(env))
+    ctrl = RobustMPC.from_env(env)
+    r = unconstrained_radii(ctrl.model, ctrl.kf, ctrl.lq)
     assert max(r.values()) < 1.0
     assert r["corners_d0"] == pytest.approx(0.99745, abs=1e-4)
     assert r["corners_d1"] == pytest.approx(0.99809, abs=1e-4)
@@ -367,13 +368,11 @@ def test_mpc_nominal_weights_unstable_at_a_corner(env: gym.Env) -> None:
     """What the search fixes: the nominal MPC's weights (depth_scale 0.04 m, alpha_scale
     0.32 rad) with the filter of state_noise 0.3, disturbance_noise 0.02 keep the nominal loop
     stable (radius 0.99936) but not every corner (1.20 without delay, 1.27 with)."""
-    from baselines.robust_mpc import _Law, measurement_noise, unconstrained_radii
+    from baselines.robust_mpc import unconstrained_radii
 
-    ctrl = RobustMPC.from_env(env)
-    sigma = measurement_noise(env.unwrapped.task)
-    point = {**ctrl.default_gains(), "depth_scale": 0.04, "alpha_scale": 0.32,
-             "state_noise": 0.3, "disturbance_noise": 0.02}
-    r = unconstrained_radii(_Law(ctrl.model, sigma, point))
+    ctrl = RobustMPC.from_env(env, depth_scale=0.04, alpha_scale=0.32, state_noise=0.3,
+                              disturbance_noise=0.02)
+    r = unconstrained_radii(ctrl.model, ctrl.kf, ctrl.lq)
     assert r["nominal_d0"] == pytest.approx(0.99936, abs=1e-4)
     assert r["corners_d0"] == pytest.approx(1.20, abs=0.01)
     assert r["corners_d1"] == pytest.approx(1.27, abs=0.01)
