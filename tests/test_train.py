@@ -283,19 +283,18 @@ def test_booster_scenario_is_the_papers_ramp():
 
 # --- long runs ------------------------------------------------------------------------------------
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the recipe's seed 0 is behind the PID on the nominal "
-                   "vehicle (0.0348 m against 0.0329 m on validation episodes 5000..5199) and "
-                   "ends 3 of 200 randomised episodes at the α-limit")
 def test_shipped_ppo_beats_pid_from_scratch(tmp_path):
     """Train PPO with the shipped recipe (``python -m train ppo --seed 0``); the result must end no
-    episode by the α-limit and beat the tuned PID's RMS depth error on validation episodes
-    (seeds 5000..5099, which no training, tuning or benchmark run uses), nominal and randomised."""
+    episode by the α-limit and beat the tuned PID on validation episodes (seeds 5000..5099, which
+    no training, tuning or benchmark run uses), nominal and randomised: the 95 % interval of the
+    paired per-episode difference of RMS depth error lies below zero."""
     run = train.train("ppo", seed=0, out=tmp_path / "ppo", progress_bar=False)
     for kwargs in ({}, {"domain_randomization": True}):
         ppo = train.evaluate(f"ppo={run}", episodes=100, seed=5000, env_kwargs=kwargs)
         pid = train.evaluate("pid", episodes=100, seed=5000, env_kwargs=kwargs)
         assert ppo["alpha_limit_rate_mean"] == 0.0
-        assert ppo["rms_depth_error_mean"] < pid["rms_depth_error_mean"]
+        d = ppo.metrics["rms_depth_error"] - pid.metrics["rms_depth_error"]
+        assert d.mean() + 1.96 * d.std() / np.sqrt(d.size) < 0.0
 
 
 @pytest.mark.slow
@@ -304,7 +303,7 @@ def test_a_short_recipe_run_learns(tmp_path):
     run): on validation episodes 5000..5049 the deterministic policy must hold depth within
     0.08 m RMS with no α-limit ending, where holding the trim rudder drifts beyond 0.15 m (the
     weight falls and only a controller that integrates holds depth). The bar leaves room for
-    seeds and last bits: this run gives 0.049 m, trim_hold 0.230 m."""
+    seeds and last bits: this run gives 0.046 m, trim_hold 0.230 m."""
     run = train.train("ppo", timesteps=300_000, seed=0, out=tmp_path / "ppo",
                       progress_bar=False)
     learned = train.evaluate(f"ppo={run}", episodes=50, seed=5000)

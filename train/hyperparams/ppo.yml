@@ -3,11 +3,9 @@
 # --conf-file train/hyperparams/ppo.yml` (rl-zoo3 passes env_kwargs to gym.make as given: see
 # train/agents/README.md for the reward_weights dict).
 SupercavDepth-v0:
-  # 32 envs of 64 steps (2048 per update) and minibatches of 1024, on the native vector env (the
-  # randomised vehicles in one compiled step). 2M steps, 5 min 20 s of training alone on the 2
-  # cores. Minibatches of 512 (40 gradient steps per update, learning rate lin_5e-4): 6 min 18 s,
-  # 2 of 6 seeds beating the PID on both scenarios with no α-limit ending, against 4 of 6 here,
-  # though its mean over seeds was better (one seed here failed). Every seed: docs/agents.md.
+  # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
+  # randomised vehicles in one compiled step). 2M steps, about 2 minutes of training on the 2
+  # cores. Every seed tried and every recipe before this one: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 2e6
   policy: 'MlpPolicy'
@@ -15,7 +13,11 @@ SupercavDepth-v0:
   # observation statistics (dominated by the early, wild episodes) made the policy coarse
   # (RMS 0.057 m with, 0.034 m without, same settings otherwise). gamma follows `gamma`.
   normalize: "dict(norm_obs=False, norm_reward=True)"
-  n_steps: 64             # per env: 2048 steps (about 10 episodes of 200 steps) per update
+  # 128 steps per env: each rollout holds 2.56 s of the 4 s episode, so the approach to the
+  # α-limit and its cost are mostly inside the rollout rather than behind a value estimate.
+  # With 64 steps and the same reward, 3 of 5 seeds ended 3 of 200 randomised validation
+  # episodes at the α-limit; with 128, none of 10 seeds ended one.
+  n_steps: 128
   batch_size: 1024
   n_epochs: 10
   gamma: 0.99             # horizon about 100 steps (2 s), the transient lasts about 0.5 s
@@ -27,13 +29,13 @@ SupercavDepth-v0:
   env_kwargs:
     # The α penalty starts at 0.8 α_S instead of the default 0.6: the default charges the
     # α range the tuned PID uses in its transient (up to 0.77 α_S), which kept PPO slower
-    # (RMS 0.034 m) than the PID (0.030 m); the α-limit termination penalty still guards α_S.
-    # The termination penalty at a tenth of the worst cost of every step left: the full one (a
-    # lump of up to -1000 against per-step costs below 1) dominated the normalised returns; a
-    # tenth still outweighs what an early end saves. Seed 1 at 2M steps: nominal 0.0310 m
-    # (PID 0.0329) and randomised 0.0513 m with it, 0.0332 m and 0.0612 m without (4 α-limit
-    # endings in 200 against 1).
-    reward_weights: {alpha_margin: 0.8, termination_weight: 0.1}
+    # (RMS 0.034 m) than the PID (0.030 m). Above it the penalty rises three times as steeply
+    # as the default (3 per step at α_S), and the termination penalty is a fiftieth of the worst
+    # cost of every step left: the α-limit is guarded by a smooth cost the value function can
+    # learn rather than by a rare lump (at a tenth, an ending at step 50 cost about 76 in one
+    # step). A fiftieth (0.14 per step left) still outweighs the per-step costs an early end
+    # saves (about 0.004 near the target) many times over.
+    reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02}
     # Train on randomised vehicles, noise and delay (the env's documented ranges): the agent
     # trained on the nominal vehicle alone ended 46 % of the "randomised" episodes by the
     # α-limit; this one 3 %, and it is also the better one on the nominal task (0.0268 m

@@ -27,5 +27,5 @@ SupercavDepth-v0:
   target_entropy: -3.0
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))"
   env_kwargs:
-    reward_weights: {alpha_margin: 0.8, termination_weight: 0.1}   # as ppo.yml
+    reward_weights: {alpha_margin: 0.8, termination_weight: 0.1}   # ppo.yml's earlier weights (its current ones: docs/agents.md)
     domain_randomization: true

@@ -4,18 +4,19 @@ seed: 1
 n_envs: 32
 nominal_envs: 0
 vec: native
-total_timesteps: 2000896
+total_timesteps: 2002944
 env_kwargs:
   reward_weights:
     alpha_margin: 0.8
-    termination_weight: 0.1
+    alpha_weight: 3.0
+    termination_weight: 0.02
   domain_randomization: true
 hyperparams:
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
-  n_steps: 64
+  n_steps: 128
   batch_size: 1024
   n_epochs: 10
   gamma: 0.99
@@ -28,7 +29,8 @@ hyperparams:
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
-      termination_weight: 0.1
+      termination_weight: 0.02
+      alpha_weight: 3.0
     domain_randomization: true
 seeds:
   model: 1
@@ -36,6 +38,6 @@ seeds:
   eval_callback_env: 900001
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 1 --conf-file runs/hp/P2.yml --out runs/P2_s1
+command: python -m train ppo --seed 1 --conf-file runs/hp/X5.yml --out runs/X5_s1
   --no-progress-bar
-wall_clock_s: 542.0
+wall_clock_s: 118.3
