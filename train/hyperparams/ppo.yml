@@ -1,7 +1,7 @@
 # PPO on SupercavDepth-v0, rl-baselines3-zoo format (keyed by env id). Used by `python -m train ppo`
 # and by `python -m rl_zoo3.train --algo ppo --env SupercavDepth-v0 --gym-packages supercav_env
-# --conf-file train/hyperparams/ppo.yml` (rl-zoo3 passes env_kwargs to gym.make as given: see
-# train/agents/README.md for the reward_weights dict).
+# --conf-file train/hyperparams/ppo.yml` (rl-zoo3 passes env_kwargs to gym.make as given; the env
+# takes reward_weights as a dict of RewardWeights fields).
 SupercavDepth-v0:
   # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
   # randomised vehicles in one compiled step). 2M steps, about 2 minutes of training on the 2
