@@ -13,10 +13,10 @@ SupercavDepth-v0:
   # observation statistics (dominated by the early, wild episodes) made the policy coarse
   # (RMS 0.057 m with, 0.034 m without, same settings otherwise). gamma follows `gamma`.
   normalize: "dict(norm_obs=False, norm_reward=True)"
-  # 128 steps per env: each rollout holds 2.56 s of the 4 s episode, so the approach to the
-  # α-limit and its cost are mostly inside the rollout rather than behind a value estimate.
-  # With 64 steps and the same reward, 3 of 5 seeds ended 3 of 200 randomised validation
-  # episodes at the α-limit; with 128, none of 10 seeds ended one.
+  # 128 steps per env: with 64 steps and the same reward, 3 of 5 seeds ended 3 of 200 randomised
+  # validation episodes at the α-limit; with 128, none of 10 seeds ended one. Likely why: each
+  # rollout holds 2.56 s of the 4 s episode, so the approach to the α-limit and its cost are
+  # mostly inside the rollout rather than behind a value estimate.
   n_steps: 128
   batch_size: 1024
   n_epochs: 10
