@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -20,16 +19,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from train.benchmark import scenario_kwargs  # noqa: E402
-from train.evaluation import CI95_Z, ENV_ID, evaluate  # noqa: E402
+from train.benchmark import paired_difference, scenario_kwargs  # noqa: E402
+from train.evaluation import ENV_ID, evaluate  # noqa: E402
 from train.policies import load_policy  # noqa: E402
 
 REFERENCES = ("pid", "sign_switching_pid")
-
-
-def paired(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
-    d = np.asarray(a) - np.asarray(b)
-    return float(d.mean()), CI95_Z * float(d.std()) / math.sqrt(d.size)
 
 
 def main() -> int:
@@ -65,7 +59,7 @@ def main() -> int:
             line = (f"{scenario:10s} {spec:40s} rms {rms.mean():.4f}"
                     f"  α-end {out['alpha_endings']:3d}  other-end {out['other_endings']}")
             for ref, rm in refs.items():
-                d, h = paired(rms, rm["rms_depth_error"])
+                d, h = paired_difference(rms, rm["rms_depth_error"])
                 out[f"d_{ref}"], out[f"ci_{ref}"] = d, h
                 out[f"rms_{ref}"] = float(rm["rms_depth_error"].mean())
                 ok = "WIN" if d + h < 0 else "---"

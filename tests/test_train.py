@@ -14,9 +14,15 @@ import yaml
 import supercav_env  # noqa: F401
 import train
 from supercav_env.params import RewardWeights, VehicleParams
-from train.benchmark import SCENARIOS, markdown_table, run_benchmark, write_outputs
+from train.benchmark import (
+    SCENARIOS,
+    markdown_table,
+    paired_difference,
+    run_benchmark,
+    write_outputs,
+)
 from train.config import build_env_kwargs, parse_env_kwargs, parse_hyperparams, plain_env_kwargs
-from train.evaluation import CI95_Z, Trajectories, episode_metrics, summarize
+from train.evaluation import Trajectories, episode_metrics, summarize
 from train.policies import AGENTS_DIR, POLICY_SPECS, SB3Policy
 
 ALPHA_S = math.radians(1.5)  # α_S of the default vehicle, rad
@@ -293,8 +299,9 @@ def test_shipped_ppo_beats_pid_from_scratch(tmp_path):
         ppo = train.evaluate(f"ppo={run}", episodes=100, seed=5000, env_kwargs=kwargs)
         pid = train.evaluate("pid", episodes=100, seed=5000, env_kwargs=kwargs)
         assert ppo["alpha_limit_rate_mean"] == 0.0
-        d = ppo.metrics["rms_depth_error"] - pid.metrics["rms_depth_error"]
-        assert d.mean() + CI95_Z * d.std() / np.sqrt(d.size) < 0.0
+        mean, half = paired_difference(ppo.metrics["rms_depth_error"],
+                                       pid.metrics["rms_depth_error"])
+        assert mean + half < 0.0
 
 
 @pytest.mark.slow
