@@ -213,6 +213,45 @@ def test_save_load_identical_actions(tiny_run):
     train.load_policy(f"ppo={tiny_run / 'checkpoints' / 'rl_model_256_steps.zip'}").predict(obs)
 
 
+def test_frame_stacked_agent_acts_as_on_the_stacked_training_env(tmp_path):
+    """``frame_stack: 3``: the run's model sees the last three observations, stacked by
+    VecFrameStack and normalised on the stack by VecNormalize, as in training; the loaded policy
+    keeps the raw stack as its state and acts exactly as the model on that env, across episode
+    ends."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecNormalize
+
+    hyperparams = train.config.load_hyperparams("ppo")
+    hyperparams["normalize"] = "dict(norm_obs=True, norm_reward=True)"
+    hyperparams["frame_stack"] = 3
+    conf = tmp_path / "ppo.yml"
+    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
+    run = train.train("ppo", timesteps=256, n_envs=2, out=tmp_path / "ppo", progress_bar=False,
+                      eval_every=10_000, checkpoint_every=10_000, seed=1, hyperparams_file=conf)
+    model = PPO.load(run / "model.zip", device="cpu")
+    assert model.observation_space.shape == (21,)
+    policy = train.load_policy(f"ppo={run}")
+    assert policy.frame_stack == 3
+
+    kwargs = {"episode_time": 0.1}  # 5 steps, so the comparison crosses episode ends
+    ref = VecNormalize.load(str(run / "vecnormalize.pkl"), VecFrameStack(
+        DummyVecEnv([lambda: gym.make("SupercavDepth-v0", **kwargs)]), 3))
+    ref.training, ref.norm_reward = False, False
+    assert ref.obs_rms.mean.shape == (21,)
+    ref.seed(7)
+    seen = ref.reset()
+    state, start, ends = None, np.array([True]), 0
+    for _ in range(12):
+        expected, _ = model.predict(seen, deterministic=True)
+        stacked = ref.get_original_obs()
+        action, state = policy.predict(stacked[:, -7:], state=state, episode_start=start)
+        np.testing.assert_array_equal(action, expected)
+        np.testing.assert_array_equal(state, stacked)
+        seen, _, start, _ = ref.step(expected)
+        ends += int(start[0])
+    assert ends >= 2
+
+
 def test_resume_continues_the_run(tiny_run, tmp_path):
     out = tmp_path / "resumed"
     train.train("ppo", timesteps=1024, resume=tiny_run / "checkpoints" / "rl_model_512_steps.zip",
@@ -406,6 +445,14 @@ def test_nominal_fraction_mixes_nominal_and_randomised_envs(tmp_path):
         parse_hyperparams({"n_timesteps": 10, "nominal_fraction": 0.5})
     assert parse_hyperparams({"n_timesteps": 10, "n_envs": 5, "nominal_fraction": 0.5,
                               "env_kwargs": {"domain_randomization": True}}).nominal_envs == 2
+
+
+@pytest.mark.parametrize("bad", [0, -2, 2.5, True, "3"])
+def test_frame_stack_must_be_a_positive_int(bad):
+    with pytest.raises(ValueError, match=f"frame_stack must be an int >= 1, got {bad!r}"):
+        parse_hyperparams({"n_timesteps": 10, "frame_stack": bad})
+    assert parse_hyperparams({"n_timesteps": 10}).frame_stack == 1
+    assert parse_hyperparams({"n_timesteps": 10, "frame_stack": 4}).frame_stack == 4
 
 
 def test_across_seeds_pairs_each_seed_with_the_pid(tmp_path, tiny_run):

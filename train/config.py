@@ -5,7 +5,8 @@ rl-baselines3-zoo, so ``python -m rl_zoo3.train --algo ppo --env SupercavDepth-v
 supercav_env --conf-file train/hyperparams/ppo.yml`` reads them too. Recognised special keys (as
 in rl-zoo3): ``n_envs``, ``n_timesteps``, ``policy``, ``normalize`` (bool, dict, or a string
 such as ``"dict(norm_obs=True, norm_reward=True)"``; VecNormalize's ``gamma`` follows the
-algorithm's ``gamma``), ``policy_kwargs`` (dict or a Python string evaluated with ``nn`` =
+algorithm's ``gamma``), ``frame_stack`` (the policy sees the last N observations: VecFrameStack,
+under VecNormalize), ``policy_kwargs`` (dict or a Python string evaluated with ``nn`` =
 ``torch.nn`` and ``dict`` only), ``env_kwargs``, and this package's own ``nominal_fraction``
 (see `SPECIAL_KEYS`); ``learning_rate``/``clip_range`` may be
 ``"lin_<value>"`` (linear decay to 0). Every other key goes to the algorithm's constructor.
@@ -48,7 +49,8 @@ DATACLASS_KWARGS: dict[str, type] = {
 }
 """Env keyword arguments whose value is a dataclass, given as a dict of its fields."""
 
-SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "nominal_fraction")
+SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack", "env_kwargs",
+                "nominal_fraction")
 """Keys that are not constructor arguments of the algorithm: rl-zoo3's, and
 ``nominal_fraction``, `train.training`'s own (rl-zoo3 does not know it: delete it for rl-zoo3,
 which then trains every env as ``env_kwargs`` say): the fraction of the ``n_envs`` training envs
@@ -103,6 +105,7 @@ class AlgoConfig:
     policy: str
     nominal_envs: int  # training envs on the nominal vehicle (no domain randomisation)
     normalize: dict[str, Any] | None  # VecNormalize kwargs, None: no normalisation
+    frame_stack: int  # observations the policy sees, newest last (1: the current one only)
     algo_kwargs: dict[str, Any]  # constructor arguments, schedules and policy_kwargs built
     env_kwargs: dict[str, Any]  # plain data (see build_env_kwargs)
 
@@ -114,6 +117,9 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
     n_timesteps = int(float(hp.pop("n_timesteps")))
     policy = hp.pop("policy", "MlpPolicy")
     normalize = hp.pop("normalize", False)
+    frame_stack = hp.pop("frame_stack", 1)
+    if isinstance(frame_stack, bool) or not isinstance(frame_stack, int) or frame_stack < 1:
+        raise ValueError(f"frame_stack must be an int >= 1, got {frame_stack!r}")
     env_kwargs = hp.pop("env_kwargs", {}) or {}
     fraction = hp.pop("nominal_fraction", 0.0)
     if isinstance(fraction, bool) or not isinstance(fraction, (int, float)) \
@@ -146,7 +152,7 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
             hp[key] = linear_schedule(float(initial))
     if "train_freq" in hp and isinstance(hp["train_freq"], list):
         hp["train_freq"] = tuple(hp["train_freq"])
-    return AlgoConfig(n_envs, n_timesteps, policy, nominal_envs, normalize, hp,
+    return AlgoConfig(n_envs, n_timesteps, policy, nominal_envs, normalize, frame_stack, hp,
                       dict(env_kwargs))
 
 

@@ -25,7 +25,8 @@ spec                        policy
 ==========================  ===================================================================
 
 Trained agents are wrapped in `SB3Policy`: ``predict`` takes RAW environment observations and
-applies the run's VecNormalize observation statistics inside, frozen (never updated).
+applies the run's VecNormalize observation statistics inside, frozen (never updated); an agent
+trained on stacked observations (``frame_stack``) keeps its stack as the recurrent ``state``.
 """
 
 from __future__ import annotations
@@ -42,9 +43,12 @@ import yaml
 from baselines import CONTROLLERS
 from supercav_env import ENV_ID
 from supercav_env.params import CONTROL_PERIOD
+from supercav_env.task import OBSERVATION_NAMES
 
 from .config import ALGOS, algo_class
 
+N_OBS = len(OBSERVATION_NAMES)
+"""Components of one observation of the env."""
 AGENTS_DIR = Path(__file__).resolve().parent / "agents"
 SHIPPED = ALGOS
 """The learned agents shipped in ``train/agents/``."""
@@ -57,13 +61,23 @@ class SB3Policy:
     """A trained SB3 model with its frozen observation normalisation, on raw observations.
 
     Args:
-        model: a stable-baselines3 algorithm (PPO, SAC).
+        model: a stable-baselines3 algorithm (PPO, SAC). An observation space of k · 7
+            components means a policy trained on the last k observations (VecFrameStack, newest
+            last, under VecNormalize): ``predict`` then keeps them, raw, as its ``state`` (shape
+            (N, k · 7)), zero where ``episode_start`` is true or ``state`` is None, as
+            VecFrameStack does at a reset; pass the returned state back at every step.
         normalizer: the run's `VecNormalize` (its ``obs_rms``, ``clip_obs`` and ``epsilon`` are
-            used; ``training`` is set False), or None if the run did not normalise.
+            used; ``training`` is set False), or None if the run did not normalise; for a
+            stacked policy its statistics are those of the stacked observation.
         name: a label for tables and plots.
     """
 
     def __init__(self, model: Any, normalizer: Any | None = None, name: str = "agent") -> None:
+        size = int(np.prod(model.observation_space.shape))
+        if size % N_OBS:
+            raise ValueError(f"model observation size {size} is not a multiple of the env's "
+                             f"{N_OBS} observations")
+        self.frame_stack = size // N_OBS
         self.model = model
         self.normalizer = normalizer
         if normalizer is not None:
@@ -83,10 +97,23 @@ class SB3Policy:
         """SB3 ``predict`` on raw observations, shape (7,) or (N, 7); returns ((1,) or (N, 1)
         actions, the recurrent state (None for these feed-forward policies))."""
         obs = np.asarray(observation)
-        if obs.shape[-1:] != (7,) or obs.ndim not in (1, 2):
-            raise ValueError(f"observation must have shape (7,) or (N, 7), got shape {obs.shape}")
-        return self.model.predict(self.normalize(obs), state=state, episode_start=episode_start,
-                                  deterministic=deterministic)
+        if obs.shape[-1:] != (N_OBS,) or obs.ndim not in (1, 2):
+            raise ValueError(f"observation must have shape ({N_OBS},) or (N, {N_OBS}), got shape "
+                             f"{obs.shape}")
+        if self.frame_stack == 1:
+            return self.model.predict(self.normalize(obs), state=state,
+                                      episode_start=episode_start, deterministic=deterministic)
+        rows = obs.reshape(-1, N_OBS).astype(np.float32)
+        width = self.frame_stack * N_OBS
+        stack = np.zeros((len(rows), width), np.float32) if state is None else np.array(
+            state, dtype=np.float32).reshape(len(rows), width)
+        if episode_start is not None:
+            stack[np.broadcast_to(np.asarray(episode_start, dtype=bool), len(rows))] = 0.0
+        stack = np.concatenate([stack[:, N_OBS:], rows], axis=1)
+        seen = self.normalize(stack)
+        action, _ = self.model.predict(seen if obs.ndim == 2 else seen[0],
+                                       deterministic=deterministic)
+        return action, stack
 
     def __repr__(self) -> str:
         return f"SB3Policy({self.name}, {type(self.model).__name__})"
@@ -146,13 +173,20 @@ def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Po
     """An `SB3Policy` from a run folder or model file (see `resolve_run`)."""
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize  # torch: only here
+    from stable_baselines3.common.vec_env import (  # torch: only here
+        DummyVecEnv,
+        VecFrameStack,
+        VecNormalize,
+    )
 
     model_path, norm_path = resolve_run(path)
     model = algo_class(algo).load(model_path, device="cpu")
     normalizer = None
     if norm_path is not None:
         venv = DummyVecEnv([lambda: env if env is not None else gym.make(ENV_ID)])
+        stack = int(np.prod(model.observation_space.shape)) // N_OBS
+        if stack > 1:  # the statistics are those of the stacked observation
+            venv = VecFrameStack(venv, stack)
         normalizer = VecNormalize.load(str(norm_path), venv)
     return SB3Policy(model, normalizer, name=f"{algo}={path}")
 

@@ -263,7 +263,7 @@ def train(
     """
     import torch
     from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
-    from stable_baselines3.common.vec_env import VecNormalize
+    from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
 
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
@@ -318,6 +318,11 @@ def train(
         # in step, so the eval env needs the training env's VecMonitor layer too.
         from stable_baselines3.common.vec_env import VecMonitor
         eval_env = VecMonitor(eval_env)
+    if cfg.frame_stack > 1:
+        # Stacked under VecNormalize, so that the observation statistics and the replay buffer
+        # (which stores VecNormalize's original observations) see the stacked observation.
+        venv = VecFrameStack(venv, cfg.frame_stack)
+        eval_env = VecFrameStack(eval_env, cfg.frame_stack)
     if cfg.normalize is not None:
         if resume_path is not None:
             from .policies import resolve_run
