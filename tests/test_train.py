@@ -249,6 +249,8 @@ def test_frame_stacked_agent_acts_as_on_the_stacked_training_env(tmp_path):
         np.testing.assert_array_equal(state, stacked)
         seen, _, start, _ = ref.step(expected)
         ends += int(start[0])
+    with pytest.raises(ValueError, match=r"state must be the stack .* shape \(1, 21\)"):
+        policy.predict(stacked[:, -7:], state=np.zeros(7))
     assert ends >= 2
 
 

@@ -57,6 +57,15 @@ POLICY_SPECS = tuple(CONTROLLERS) + SHIPPED
 run is ``"ppo=PATH"`` or ``"sac=PATH"``."""
 
 
+def frames_seen(model: Any) -> int:
+    """How many observations of the env an SB3 model's policy sees at once (``frame_stack``)."""
+    size = int(np.prod(model.observation_space.shape))
+    if size % N_OBS:
+        raise ValueError(f"model observation size {size} is not a multiple of the env's "
+                         f"{N_OBS} observations")
+    return size // N_OBS
+
+
 class SB3Policy:
     """A trained SB3 model with its frozen observation normalisation, on raw observations.
 
@@ -73,11 +82,7 @@ class SB3Policy:
     """
 
     def __init__(self, model: Any, normalizer: Any | None = None, name: str = "agent") -> None:
-        size = int(np.prod(model.observation_space.shape))
-        if size % N_OBS:
-            raise ValueError(f"model observation size {size} is not a multiple of the env's "
-                             f"{N_OBS} observations")
-        self.frame_stack = size // N_OBS
+        self.frame_stack = frames_seen(model)
         self.model = model
         self.normalizer = normalizer
         if normalizer is not None:
@@ -95,7 +100,7 @@ class SB3Policy:
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """SB3 ``predict`` on raw observations, shape (7,) or (N, 7); returns ((1,) or (N, 1)
-        actions, the recurrent state (None for these feed-forward policies))."""
+        actions, the recurrent state: None, or for a stacked policy the raw stack (N, k · 7))."""
         obs = np.asarray(observation)
         if obs.shape[-1:] != (N_OBS,) or obs.ndim not in (1, 2):
             raise ValueError(f"observation must have shape ({N_OBS},) or (N, {N_OBS}), got shape "
@@ -105,8 +110,14 @@ class SB3Policy:
                                       episode_start=episode_start, deterministic=deterministic)
         rows = obs.reshape(-1, N_OBS).astype(np.float32)
         width = self.frame_stack * N_OBS
-        stack = np.zeros((len(rows), width), np.float32) if state is None else np.array(
-            state, dtype=np.float32).reshape(len(rows), width)
+        if state is None:
+            stack = np.zeros((len(rows), width), np.float32)
+        else:
+            stack = np.array(state, dtype=np.float32)
+            if stack.size != len(rows) * width:
+                raise ValueError(f"state must be the stack predict returned, shape "
+                                 f"({len(rows)}, {width}), got shape {stack.shape}")
+            stack = stack.reshape(len(rows), width)
         if episode_start is not None:
             stack[np.broadcast_to(np.asarray(episode_start, dtype=bool), len(rows))] = 0.0
         stack = np.concatenate([stack[:, N_OBS:], rows], axis=1)
@@ -184,9 +195,8 @@ def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Po
     normalizer = None
     if norm_path is not None:
         venv = DummyVecEnv([lambda: env if env is not None else gym.make(ENV_ID)])
-        stack = int(np.prod(model.observation_space.shape)) // N_OBS
-        if stack > 1:  # the statistics are those of the stacked observation
-            venv = VecFrameStack(venv, stack)
+        if frames_seen(model) > 1:  # the statistics are those of the stacked observation
+            venv = VecFrameStack(venv, frames_seen(model))
         normalizer = VecNormalize.load(str(norm_path), venv)
     return SB3Policy(model, normalizer, name=f"{algo}={path}")
 
