@@ -1,0 +1,41 @@
+algo: sac
+env_id: SupercavDepth-v0
+seed: 0
+n_envs: 16
+nominal_envs: 0
+vec: native
+total_timesteps: 480000
+env_kwargs:
+  reward_weights:
+    alpha_margin: 0.8
+  control_period: 0.24
+hyperparams:
+  n_envs: 16
+  n_timesteps: 480000
+  policy: MlpPolicy
+  normalize: dict(norm_obs=False, norm_reward=True)
+  learning_rate: lin_1e-3
+  buffer_size: 1000000
+  batch_size: 1024
+  learning_starts: 10000
+  gamma: 0.95
+  tau: 0.02
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  target_entropy: -1.0
+  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))
+  env_kwargs:
+    reward_weights:
+      alpha_margin: 0.8
+      termination_weight: 1.0
+    control_period: 0.24
+seeds:
+  model: 0
+  train_envs_first_reset: 1000000..1000015
+  eval_callback_env: 900000
+resumed_from: null
+resumed_at_timesteps: null
+command: python -m train sac --seed 0 --conf-file runs/hp/U9.yml --out runs/U9_s0
+  --no-progress-bar
+wall_clock_s: 250.1
