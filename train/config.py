@@ -6,7 +6,8 @@ supercav_env --conf-file train/hyperparams/ppo.yml`` reads them too. Recognised 
 in rl-zoo3): ``n_envs``, ``n_timesteps``, ``policy``, ``normalize`` (bool, dict, or a string
 such as ``"dict(norm_obs=True, norm_reward=True)"``; VecNormalize's ``gamma`` follows the
 algorithm's ``gamma``), ``frame_stack`` (the policy sees the last N observations: VecFrameStack,
-under VecNormalize), ``policy_kwargs`` (dict or a Python string evaluated with ``nn`` =
+under VecNormalize so that SAC's replay buffer holds stacked observations; rl-zoo3 stacks over
+VecNormalize), ``policy_kwargs`` (dict or a Python string evaluated with ``nn`` =
 ``torch.nn`` and ``dict`` only), ``env_kwargs``, and this package's own ``nominal_fraction``
 (see `SPECIAL_KEYS`); ``learning_rate``/``clip_range`` may be
 ``"lin_<value>"`` (linear decay to 0). Every other key goes to the algorithm's constructor.

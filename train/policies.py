@@ -195,8 +195,9 @@ def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Po
     normalizer = None
     if norm_path is not None:
         venv = DummyVecEnv([lambda: env if env is not None else gym.make(ENV_ID)])
-        if frames_seen(model) > 1:  # the statistics are those of the stacked observation
-            venv = VecFrameStack(venv, frames_seen(model))
+        frames = frames_seen(model)
+        if frames > 1:  # the statistics are those of the stacked observation
+            venv = VecFrameStack(venv, frames)
         normalizer = VecNormalize.load(str(norm_path), venv)
     return SB3Policy(model, normalizer, name=f"{algo}={path}")
 
