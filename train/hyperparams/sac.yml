@@ -5,7 +5,8 @@ SupercavDepth-v0:
   # 32 envs on the native vector env, one gradient step of 1024 samples per 32 env steps: the
   # env steps are almost free and a SAC gradient step (three nets, three Adam steps) costs about
   # 18 ms on one core here, so the budget is gradient steps (30 000 over 960k env steps), each
-  # on a large batch, with a replay of diverse data. Results of every seed: docs/agents.md.
+  # on a large batch, with a replay of diverse data. Results of every seed and of every variant
+  # tried: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 9.6e5
   policy: 'MlpPolicy'
@@ -17,15 +18,19 @@ SupercavDepth-v0:
   buffer_size: 1000000
   batch_size: 1024
   learning_starts: 10000
-  gamma: 0.98
+  # A horizon of about 20 steps (0.4 s, the transient's length), and 8-step returns: with 0.98
+  # and one-step returns the seeds spread from 0.037 to 0.070 m on the nominal vehicle; with
+  # these, ppo.yml's reward weights and the entropy target below, 0.032 to 0.045 m.
+  gamma: 0.95
+  n_steps: 8
   tau: 0.02
   train_freq: 1
   gradient_steps: 1
   ent_coef: 'auto'
-  # Below the default −1: the tanh squashing's entropy term pulls the mean action toward 0,
-  # which made the earlier agent a softer controller than its own critic asked for.
-  target_entropy: -3.0
+  # The default −1 for one action dimension: at −3 (a pre-tanh σ of about 0.012) the policy
+  # had stopped exploring by 400k steps, and its checkpoints stopped improving there.
+  target_entropy: -1.0
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))"
   env_kwargs:
-    reward_weights: {alpha_margin: 0.8, termination_weight: 0.1}   # ppo.yml's earlier weights (its current ones: docs/agents.md)
+    reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02}  # ppo.yml's
     domain_randomization: true

@@ -8,7 +8,8 @@ total_timesteps: 960000
 env_kwargs:
   reward_weights:
     alpha_margin: 0.8
-    termination_weight: 0.1
+    alpha_weight: 3.0
+    termination_weight: 0.02
   domain_randomization: true
 hyperparams:
   n_envs: 32
@@ -19,24 +20,26 @@ hyperparams:
   buffer_size: 1000000
   batch_size: 1024
   learning_starts: 10000
-  gamma: 0.98
+  gamma: 0.95
   tau: 0.02
   train_freq: 1
   gradient_steps: 1
   ent_coef: auto
-  target_entropy: -3.0
+  target_entropy: -1.0
   policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
-      termination_weight: 0.1
+      termination_weight: 0.02
+      alpha_weight: 3.0
     domain_randomization: true
+  n_steps: 8
 seeds:
   model: 3
   train_envs_first_reset: 1003000..1003031
   eval_callback_env: 900003
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 3 --conf-file runs/hp/S2.yml --out runs/S2_s3
+command: python -m train sac --seed 3 --conf-file runs/hp/SP.yml --out runs/SP_s3
   --no-progress-bar
-wall_clock_s: 1062.1
+wall_clock_s: 474.3
