@@ -160,15 +160,22 @@ def test_load_policy_rejects_bad_specs(tmp_path):
         train.load_policy(f"ppo={tmp_path}")
 
 
+def ppo_conf_with_normalised_obs(folder, **changes):
+    """The shipped ppo.yml with observation normalisation on (so that the frozen statistics are
+    exercised) and ``changes``, written to ``folder/ppo.yml``; returns its path."""
+    hyperparams = train.config.load_hyperparams("ppo")
+    hyperparams.update(normalize="dict(norm_obs=True, norm_reward=True)", **changes)
+    conf = folder / "ppo.yml"
+    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
+    return conf
+
+
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
     """A 512-step PPO run (2 envs) with checkpoints every 256 steps; the shipped hyperparameters
     but with observation normalisation on, so that the frozen statistics are exercised."""
     folder = tmp_path_factory.mktemp("runs")
-    hyperparams = train.config.load_hyperparams("ppo")
-    hyperparams["normalize"] = "dict(norm_obs=True, norm_reward=True)"
-    conf = folder / "ppo.yml"
-    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
+    conf = ppo_conf_with_normalised_obs(folder)
     out = folder / "ppo"
     train.train("ppo", timesteps=512, n_envs=2, out=out, progress_bar=False, eval_every=256,
                 checkpoint_every=256, seed=3, hyperparams_file=conf)
@@ -221,11 +228,7 @@ def test_frame_stacked_agent_acts_as_on_the_stacked_training_env(tmp_path):
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecNormalize
 
-    hyperparams = train.config.load_hyperparams("ppo")
-    hyperparams["normalize"] = "dict(norm_obs=True, norm_reward=True)"
-    hyperparams["frame_stack"] = 3
-    conf = tmp_path / "ppo.yml"
-    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
+    conf = ppo_conf_with_normalised_obs(tmp_path, frame_stack=3)
     run = train.train("ppo", timesteps=256, n_envs=2, out=tmp_path / "ppo", progress_bar=False,
                       eval_every=10_000, checkpoint_every=10_000, seed=1, hyperparams_file=conf)
     model = PPO.load(run / "model.zip", device="cpu")

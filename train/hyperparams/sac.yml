@@ -4,9 +4,9 @@
 SupercavDepth-v0:
   # 32 envs on the native vector env, one gradient step of 1024 samples per 32 env steps: the
   # env steps are almost free and a SAC gradient step (three nets, three Adam steps) costs about
-  # 18 ms on one core here, so the budget is gradient steps (30 000 over 960k env steps), each
-  # on a large batch, with a replay of diverse data. Results of every seed and of every variant
-  # tried: docs/agents.md.
+  # 11 ms at a batch of 1024 on one core, so the budget is gradient steps (30 000 over 960k env
+  # steps), each on a large batch, with a replay of diverse data. Timings, every seed and every
+  # variant tried: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 9.6e5
   policy: 'MlpPolicy'
