@@ -5,6 +5,7 @@ smoke test. Fast (tiny runs); the full training runs are marked ``slow``."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -291,6 +292,31 @@ def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["resumed_at_timesteps"] == 256 and config["total_timesteps"] >= 512
     assert (out / "model.zip").is_file() and config["wall_clock_s"] > 0
+
+
+def test_sac_keeps_the_replay_buffer_of_its_newest_checkpoint_only(tmp_path):
+    """Every checkpoint keeps its model and statistics; only the newest keeps SAC's replay
+    buffer, and resuming from an older one says that it starts with an empty buffer."""
+    hyperparams = train.config.load_hyperparams("sac")
+    hyperparams.update(buffer_size=2000, learning_starts=64, batch_size=64)
+    conf = tmp_path / "sac.yml"
+    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
+    out = train.train("sac", timesteps=768, n_envs=2, out=tmp_path / "sac", progress_bar=False,
+                      eval_every=10_000, checkpoint_every=256, seed=1, hyperparams_file=conf)
+    saved = sorted(p.name for p in (out / "checkpoints").iterdir())
+    assert saved == sorted([f"rl_model_{n}_steps.zip" for n in (256, 512, 768)]
+                           + [f"rl_model_vecnormalize_{n}_steps.pkl" for n in (256, 512, 768)]
+                           + ["rl_model_replay_buffer_768_steps.pkl"])
+    with pytest.warns(UserWarning, match="no replay buffer beside .*rl_model_512_steps.zip"):
+        train.train("sac", timesteps=1024, resume=out / "checkpoints" / "rl_model_512_steps.zip",
+                    out=tmp_path / "older", progress_bar=False, eval_every=10_000,
+                    checkpoint_every=10_000)
+    from stable_baselines3 import SAC
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # SB3: n_steps "ignored" (the saved buffer class has it)
+        resumed = SAC.load(tmp_path / "older" / "model.zip", device="cpu")
+    assert resumed.replay_buffer.n_steps == hyperparams["n_steps"] > 1  # n-step returns kept
+    assert resumed.replay_buffer.gamma == hyperparams["gamma"]
 
 
 def test_evaluate_spec_and_object():

@@ -12,7 +12,9 @@ A run folder (``--out``, default ``runs/{algo}``) holds:
                          wall-clock
 ``versions.json``        Python and package versions
 ``checkpoints/``         CheckpointCallback: ``rl_model_{steps}_steps.zip`` with its
-                         ``rl_model_vecnormalize_{steps}_steps.pkl`` (and, SAC, replay buffer)
+                         ``rl_model_vecnormalize_{steps}_steps.pkl``; SAC also keeps the replay
+                         buffer of the newest checkpoint (``rl_model_replay_buffer_...pkl``,
+                         72 MB for `sac.yml`'s), for ``--resume``
 ``eval/``                EvalCallback: ``evaluations.npz``, ``best_model.zip``
 ``tb/``                  TensorBoard logs (``tensorboard --logdir runs``)
 =======================  ======================================================================
@@ -31,6 +33,7 @@ import platform
 import shlex
 import sys
 import time
+import warnings
 from collections.abc import Iterator
 from importlib import metadata
 from pathlib import Path
@@ -249,8 +252,9 @@ def train(
             hyperparameters, env kwargs, seed and n_envs are then those of the resumed run's
             config (``seed`` and ``n_envs`` given here are ignored). The envs restart from fresh
             episodes, so a resumed run is not bit-identical to an uninterrupted one. SAC's replay
-            buffer is restored from a checkpoint (CheckpointCallback saves it), not from
-            model.zip.
+            buffer is restored from the checkpoint's buffer file, which only the newest
+            checkpoint keeps (a SAC resumed from an older one, or from model.zip, starts with an
+            empty buffer, with a warning).
         vec: "native" (the env's numpy vector env, via `train.vecenv.GymnasiumVecEnvAdapter`,
             the default) or "dummy" (DummyVecEnv); "dummy" is used for a single env.
         hyperparams_file: an rl-zoo3 YAML file; default ``train/hyperparams/{algo}.yml``.
@@ -262,8 +266,10 @@ def train(
             at every step (`train.sweep` reports each new checkpoint to Ray Tune this way).
     """
     import torch
-    from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
+
+    from .checkpoints import NewestBufferCheckpoint
 
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
@@ -349,6 +355,10 @@ def train(
                                       .replace("rl_model_", "rl_model_replay_buffer_"))
         if algo == "sac" and buffer.is_file() and buffer != model_path:
             model.load_replay_buffer(buffer)
+        elif algo == "sac":
+            warnings.warn(f"no replay buffer beside {model_path} (only the newest checkpoint "
+                          f"keeps one): the resumed SAC starts with an empty buffer",
+                          stacklevel=2)
     else:
         model = cls(cfg.policy, venv, seed=seed, device="cpu", tensorboard_log=tb_dir,
                     verbose=verbose, **cfg.algo_kwargs)
@@ -363,9 +373,9 @@ def train(
                      eval_freq=max(eval_every // n_envs, 1), log_path=str(run_dir / "eval"),
                      best_model_save_path=str(run_dir / "eval"), deterministic=True,
                      verbose=verbose),
-        CheckpointCallback(save_freq=max(checkpoint_every // n_envs, 1),
-                           save_path=str(run_dir / "checkpoints"), name_prefix="rl_model",
-                           save_vecnormalize=True, save_replay_buffer=(algo == "sac")),
+        NewestBufferCheckpoint(save_freq=max(checkpoint_every // n_envs, 1),
+                               save_path=str(run_dir / "checkpoints"), name_prefix="rl_model",
+                               save_vecnormalize=True, save_replay_buffer=(algo == "sac")),
         *(callbacks or []),
     ]
     config = {
