@@ -255,7 +255,7 @@ def test_training_env_kwargs_of_the_scenarios():
     yaml.safe_dump(booster)  # plain data: config.yml takes it
     env = gym.make("SupercavDepth-v0", **build_env_kwargs(booster))
     assert env.unwrapped.params != gym.make("SupercavDepth-v0").unwrapped.params
-    assert sweep.total_timesteps("sac", None) == 960_000 and sweep.total_timesteps("ppo", 5) == 5
+    assert sweep.total_timesteps("sac", None) == 1_920_000 and sweep.total_timesteps("ppo", 5) == 5
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])

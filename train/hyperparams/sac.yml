@@ -2,13 +2,16 @@
 # and by `python -m rl_zoo3.train --algo sac --env SupercavDepth-v0 --gym-packages supercav_env
 # --conf-file train/hyperparams/sac.yml`.
 SupercavDepth-v0:
-  # 32 envs on the native vector env, one gradient step of 1024 samples per 32 env steps: the
-  # env steps are almost free and a SAC gradient step (three nets, three Adam steps) costs about
-  # 11 ms at a batch of 1024 on one core, so the budget is gradient steps (30 000 over 960k env
-  # steps), each on a large batch, with a replay of diverse data. Timings, every seed and every
-  # variant tried: docs/agents.md.
+  # 32 envs on the native vector env, one gradient step per 32 env steps: the budget is
+  # gradient steps (a SAC step, three nets and three Adam steps, costs about 4 ms at a batch of
+  # 256 and 7.5 ms at 1024 on one core, plus the env step and the replay sampling). 60 000
+  # steps of 512 over 1.92M env steps: about 500 s of training on this 2-core machine, alone
+  # or beside another run. Seeds that beat the PID on the nominal vehicle (validation
+  # episodes): 1 of 5 with 30 000 steps of 1024 (960k env steps), 4 of 7 with 50 000 of 1024,
+  # 7 of 7 with these 60 000 of 512; 60 000 of 1024 (3 of 3) take 626 s, over the 10 minutes.
+  # Every seed and every variant tried: docs/agents.md.
   n_envs: 32
-  n_timesteps: !!float 9.6e5
+  n_timesteps: !!float 1.92e6
   policy: 'MlpPolicy'
   # Rewards normalised (the replay buffer keeps raw rewards and scales them at sampling): raw
   # per-step costs near the target are about 0.01, the size of the entropy bonus.
@@ -16,7 +19,7 @@ SupercavDepth-v0:
   learning_rate: lin_1e-3  # linear decay to 0: at a constant rate the final policy was worse
                            # than its own checkpoint at 400k steps (0.054 m against 0.038 m)
   buffer_size: 1000000
-  batch_size: 1024
+  batch_size: 512
   learning_starts: 10000
   # A horizon of about 20 steps (0.4 s, the transient's length), and 8-step returns: with 0.98
   # and one-step returns the seeds spread from 0.037 to 0.070 m on the nominal vehicle; with

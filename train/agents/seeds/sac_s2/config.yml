@@ -4,7 +4,7 @@ seed: 2
 n_envs: 32
 nominal_envs: 0
 vec: native
-total_timesteps: 960000
+total_timesteps: 1920000
 env_kwargs:
   reward_weights:
     alpha_margin: 0.8
@@ -13,12 +13,12 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   n_envs: 32
-  n_timesteps: 960000.0
+  n_timesteps: 1.92e6
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   learning_rate: lin_1e-3
   buffer_size: 1000000
-  batch_size: 1024
+  batch_size: 512
   learning_starts: 10000
   gamma: 0.95
   tau: 0.02
@@ -40,6 +40,6 @@ seeds:
   eval_callback_env: 900002
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 2 --conf-file runs/hp/SP.yml --out runs/SP_s2
+command: python -m train sac --seed 2 --conf-file runs/hp/SR.yml --out runs/SR_s2
   --no-progress-bar
-wall_clock_s: 280.6
+wall_clock_s: 487.7
