@@ -13,7 +13,7 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   n_envs: 32
-  n_timesteps: 1.92e6
+  n_timesteps: 1920000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   learning_rate: lin_1e-3
