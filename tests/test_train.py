@@ -311,6 +311,12 @@ def test_sac_keeps_the_replay_buffer_of_its_newest_checkpoint_only(tmp_path):
         train.train("sac", timesteps=1024, resume=out / "checkpoints" / "rl_model_512_steps.zip",
                     out=tmp_path / "older", progress_bar=False, eval_every=10_000,
                     checkpoint_every=10_000)
+    with warnings.catch_warnings(record=True) as caught:  # the newest checkpoint has its buffer
+        warnings.simplefilter("always")
+        train.train("sac", timesteps=1024, resume=out / "checkpoints" / "rl_model_768_steps.zip",
+                    out=tmp_path / "newest", progress_bar=False, eval_every=10_000,
+                    checkpoint_every=10_000)
+    assert not [w for w in caught if "no replay buffer" in str(w.message)]
     from stable_baselines3 import SAC
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # SB3: n_steps "ignored" (the saved buffer class has it)

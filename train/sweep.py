@@ -238,6 +238,8 @@ def _report_callback(run_dir: Path, save_freq_timesteps: int, timesteps: int,
     from ray import tune
     from stable_baselines3.common.callbacks import BaseCallback
 
+    from .checkpoints import checkpoint_files
+
     class TuneCheckpointReport(BaseCallback):
         def _init_callback(self) -> None:
             self.save_freq = max(save_freq_timesteps // self.training_env.num_envs, 1)
@@ -247,16 +249,14 @@ def _report_callback(run_dir: Path, save_freq_timesteps: int, timesteps: int,
             steps = int(self.num_timesteps)
             if self.n_calls % self.save_freq != 0 or steps >= timesteps:
                 return True
-            stem = f"rl_model_{steps}_steps"
-            saved = run_dir / "checkpoints" / f"{stem}.zip"
-            if not saved.is_file():
+            files = checkpoint_files(run_dir / "checkpoints", steps)
+            if not files[0].is_file():
                 return True
             with tempfile.TemporaryDirectory(prefix="supercav_ckpt_") as tmp:
                 tmp = Path(tmp)
-                for name in (f"{stem}.zip", f"rl_model_vecnormalize_{steps}_steps.pkl",
-                             f"rl_model_replay_buffer_{steps}_steps.pkl"):
-                    if (run_dir / "checkpoints" / name).is_file():
-                        _link_or_copy(run_dir / "checkpoints" / name, tmp / "checkpoints" / name)
+                for saved in files:
+                    if saved.is_file():
+                        _link_or_copy(saved, tmp / "checkpoints" / saved.name)
                 _link_or_copy(run_dir / "config.yml", tmp / "config.yml")
                 (tmp / STATE_FILE).write_text(json.dumps({"timesteps": steps, "done": False}))
                 tune.report({"timesteps": steps, "done": False},
@@ -273,6 +273,7 @@ def run_trial(config: dict[str, Any]) -> None:
     (a run folder: model.zip, vecnormalize.pkl, config.yml, versions.json)."""
     from ray import tune
 
+    from .checkpoints import PREFIX
     from .training import CHECKPOINT_EVERY, EVAL_EVERY, train
 
     algo, scenario, seed = config["algo"], config["scenario"], int(config["seed"])
@@ -303,7 +304,7 @@ def run_trial(config: dict[str, Any]) -> None:
             train(algo, **kwargs)
         else:
             with checkpoint.as_directory() as ckpt:
-                zips = sorted(Path(ckpt, "checkpoints").glob("rl_model_*_steps.zip"))
+                zips = sorted(Path(ckpt, "checkpoints").glob(f"{PREFIX}_*_steps.zip"))
                 if not zips:
                     raise FileNotFoundError(f"Tune checkpoint {ckpt} of trial "
                                             f"{trial_name(algo, scenario, seed)} holds no model")

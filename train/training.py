@@ -269,7 +269,7 @@ def train(
     from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
 
-    from .checkpoints import NewestBufferCheckpoint
+    from .checkpoints import PREFIX, NewestBufferCheckpoint, checkpoint_files
 
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
@@ -351,9 +351,8 @@ def train(
         model_path, _ = resolve_run(resume_path)
         model = cls.load(model_path, env=venv, device="cpu", tensorboard_log=tb_dir,
                          verbose=verbose)
-        buffer = model_path.with_name(model_path.name.replace("_steps.zip", "_steps.pkl")
-                                      .replace("rl_model_", "rl_model_replay_buffer_"))
-        if algo == "sac" and buffer.is_file() and buffer != model_path:
+        checkpoint, _, buffer = checkpoint_files(model_path.parent, model.num_timesteps)
+        if algo == "sac" and model_path == checkpoint and buffer.is_file():
             model.load_replay_buffer(buffer)
         elif algo == "sac":
             warnings.warn(f"no replay buffer beside {model_path} (only the newest checkpoint "
@@ -374,7 +373,7 @@ def train(
                      best_model_save_path=str(run_dir / "eval"), deterministic=True,
                      verbose=verbose),
         NewestBufferCheckpoint(save_freq=max(checkpoint_every // n_envs, 1),
-                               save_path=str(run_dir / "checkpoints"), name_prefix="rl_model",
+                               save_path=str(run_dir / "checkpoints"), name_prefix=PREFIX,
                                save_vecnormalize=True, save_replay_buffer=(algo == "sac")),
         *(callbacks or []),
     ]
