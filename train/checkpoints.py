@@ -11,13 +11,13 @@ PREFIX = "rl_model"
 """``name_prefix`` of a run's checkpoints."""
 
 
-def checkpoint_files(folder: Path, steps: int) -> tuple[Path, Path, Path]:
+def checkpoint_files(folder: Path, steps: int, prefix: str = PREFIX) -> tuple[Path, Path, Path]:
     """(model .zip, VecNormalize .pkl, replay buffer .pkl) of the checkpoint at ``steps`` in
-    ``folder``, named as SB3's CheckpointCallback names them for `PREFIX`; the files may not
-    exist (only SAC saves a buffer, and only the newest checkpoint keeps one)."""
-    return (folder / f"{PREFIX}_{steps}_steps.zip",
-            folder / f"{PREFIX}_vecnormalize_{steps}_steps.pkl",
-            folder / f"{PREFIX}_replay_buffer_{steps}_steps.pkl")
+    ``folder``, named as SB3's CheckpointCallback names them for ``name_prefix=prefix``; the
+    files may not exist (only SAC saves a buffer, and only the newest checkpoint keeps one)."""
+    return (folder / f"{prefix}_{steps}_steps.zip",
+            folder / f"{prefix}_vecnormalize_{steps}_steps.pkl",
+            folder / f"{prefix}_replay_buffer_{steps}_steps.pkl")
 
 
 class NewestBufferCheckpoint(CheckpointCallback):
@@ -34,8 +34,9 @@ class NewestBufferCheckpoint(CheckpointCallback):
         saving = self.n_calls % self.save_freq == 0
         result = super()._on_step()
         if saving and self.save_replay_buffer:
-            newest = checkpoint_files(Path(self.save_path), self.num_timesteps)[2]
-            for older in newest.parent.glob(f"{PREFIX}_replay_buffer_*_steps.pkl"):
+            newest = checkpoint_files(Path(self.save_path), self.num_timesteps,
+                                      self.name_prefix)[2]
+            for older in newest.parent.glob(f"{self.name_prefix}_replay_buffer_*_steps.pkl"):
                 if older != newest:
                     older.unlink()
         return result
