@@ -218,7 +218,10 @@ def test_save_load_identical_actions(tiny_run):
     # the model.zip path and a checkpoint path load too
     a2, _ = train.load_policy(f"ppo={tiny_run / 'model.zip'}").predict(obs)
     np.testing.assert_array_equal(a2, expected)
-    train.load_policy(f"ppo={tiny_run / 'checkpoints' / 'rl_model_256_steps.zip'}").predict(obs)
+    checkpoint = tiny_run / "checkpoints" / "rl_model_256_steps.zip"
+    train.load_policy(f"ppo={checkpoint}").predict(obs)
+    assert train.policies.resolve_run(checkpoint) == (
+        checkpoint, checkpoint.with_name("rl_model_vecnormalize_256_steps.pkl"))
 
 
 def test_frame_stacked_agent_acts_as_on_the_stacked_training_env(tmp_path):

@@ -34,8 +34,7 @@ class NewestBufferCheckpoint(CheckpointCallback):
         saving = self.n_calls % self.save_freq == 0
         result = super()._on_step()
         if saving and self.save_replay_buffer:
-            newest = checkpoint_files(Path(self.save_path), self.num_timesteps,
-                                      self.name_prefix)[2]
+            newest = Path(self._checkpoint_path("replay_buffer_", extension="pkl"))
             for older in newest.parent.glob(f"{self.name_prefix}_replay_buffer_*_steps.pkl"):
                 if older != newest:
                     older.unlink()

@@ -144,7 +144,8 @@ def resolve_run(path: str | Path) -> tuple[Path, Path | None]:
         model = path if path.suffix == ".zip" else path.with_suffix(".zip")
         match = re.fullmatch(r"(.*)_(\d+)_steps", model.stem)
         if match:  # CheckpointCallback: rl_model_1000_steps.zip, rl_model_vecnormalize_1000_steps.pkl
-            norm = model.with_name(f"{match[1]}_vecnormalize_{match[2]}_steps.pkl")
+            from .checkpoints import checkpoint_files
+            norm = checkpoint_files(model.parent, int(match[2]), match[1])[1]
         else:
             norm = model.with_name("vecnormalize.pkl")
     if not model.is_file():
