@@ -116,7 +116,8 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     hydrodynamic coefficient ±15 %, mass ±5 %, J_z ±15 %, k_G ±50 %, speed ±5 %, rudder
     conversion time ±50 %, an observation-noise std U(0, 0.01) and an observation delay of 0 or
     1 steps; the start is 1.5 × wider and about the drawn vehicle's own trim. The episode's
-    vehicle is `env.unwrapped.true_params`; `params`, the observation scaling, the action's
+    vehicle is `env.unwrapped.true_params`, its noise std `true_observation_noise` and its delay
+    `true_observation_delay`; `params`, the observation scaling, the action's
     k_0 and the reward stay nominal (a controller knows only the nominal vehicle).
 
     ## Rewards
@@ -339,6 +340,18 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
     def decode_observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         """Physical quantities (SI units) by name from a scaled observation (..., 7)."""
         return self.task.decode(observation)
+
+    @property
+    def true_observation_delay(self) -> int:
+        """Steps the observation lags the state this episode (0 without domain randomisation);
+        with `true_params` and `true_observation_noise`, what this episode drew."""
+        return self._delayed.maxlen - 1
+
+    @property
+    def true_observation_noise(self) -> float:
+        """Std of the observation noise this episode (scaled units): ``observation_noise`` plus
+        what domain randomisation drew."""
+        return float(self._noise)
 
     @property
     def state(self) -> np.ndarray:

@@ -12,7 +12,7 @@ from gymnasium.vector.utils import batch_space
 from .dynamics import ALPHA, N_STATE, RUDDER, Y, weight
 from .env import SupercavDepthEnv, draw_episode, start_state
 from .kernels import StepMatrices, draw_starts, step_batch
-from .params import OBSERVATION_BOUND
+from .params import OBSERVATION_BOUND, VehicleParams
 from .task import (
     COMPUTED_INFOS,
     INFO_ROWS,
@@ -136,6 +136,28 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._start_consts = np.array([
             task.target_depth, d.depth, task.alpha_0, d.alpha, d.omega, task.k_0,
             float(weight(self.params, 0.0)), self.params.speed])  # for kernels.draw_starts
+
+    # --- what each vehicle's episode drew, as the single env's attributes of the same names ---
+    PER_VEHICLE = ("true_params", "true_observation_delay", "true_observation_noise")
+    """Attributes that hold one value per vehicle (a sequence of ``num_envs``): a wrapper that
+    presents the batch as N envs (``train.vecenv.GymnasiumVecEnvAdapter.get_attr``) gives env i
+    its own."""
+
+    @property
+    def true_params(self) -> tuple[VehicleParams, ...]:
+        """Each vehicle's parameters this episode (the nominal ``params`` without domain
+        randomisation)."""
+        return tuple(plant.params for plant in self._plants[:self.num_envs])
+
+    @property
+    def true_observation_delay(self) -> np.ndarray:
+        """(N,) steps each vehicle's observation lags its state this episode."""
+        return self._delay.copy()
+
+    @property
+    def true_observation_noise(self) -> np.ndarray:
+        """(N,) std of each vehicle's observation noise this episode (scaled units)."""
+        return self._noise.copy()
 
     # --- internals ------------------------------------------------------------------------------
     def _python_resets(self) -> bool:

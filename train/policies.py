@@ -26,7 +26,9 @@ spec                        policy
 
 Trained agents are wrapped in `SB3Policy`: ``predict`` takes RAW environment observations and
 applies the run's VecNormalize observation statistics inside, frozen (never updated); an agent
-trained on stacked observations (``frame_stack``) keeps its stack as the recurrent ``state``.
+trained on stacked observations (``frame_stack``) keeps its stack as the recurrent ``state``; an
+agent trained with a privileged critic (`train.privileged`) is given zeros for the columns its
+policy never reads.
 """
 
 from __future__ import annotations
@@ -57,9 +59,16 @@ POLICY_SPECS = tuple(CONTROLLERS) + SHIPPED
 run is ``"ppo=PATH"`` or ``"sac=PATH"``."""
 
 
+def privileged_columns(model: Any) -> int:
+    """How many columns an SB3 model's observation has beyond what its policy reads (the
+    privileged critic's, `train.privileged`; 0 for any other model)."""
+    inputs = getattr(model.policy, "actor_inputs", None)
+    return 0 if inputs is None else int(np.prod(model.observation_space.shape)) - int(inputs)
+
+
 def frames_seen(model: Any) -> int:
     """How many observations of the env an SB3 model's policy sees at once (``frame_stack``)."""
-    size = int(np.prod(model.observation_space.shape))
+    size = int(np.prod(model.observation_space.shape)) - privileged_columns(model)
     if size % N_OBS:
         raise ValueError(f"model observation size {size} is not a multiple of the env's "
                          f"{N_OBS} observations")
@@ -83,6 +92,7 @@ class SB3Policy:
 
     def __init__(self, model: Any, normalizer: Any | None = None, name: str = "agent") -> None:
         self.frame_stack = frames_seen(model)
+        self.privileged = privileged_columns(model)
         self.model = model
         self.normalizer = normalizer
         if normalizer is not None:
@@ -105,6 +115,9 @@ class SB3Policy:
         if obs.shape[-1:] != (N_OBS,) or obs.ndim not in (1, 2):
             raise ValueError(f"observation must have shape ({N_OBS},) or (N, {N_OBS}), got shape "
                              f"{obs.shape}")
+        if self.privileged:  # zeros where the critic saw the episode's vehicle
+            obs = np.concatenate([obs, np.zeros((*obs.shape[:-1], self.privileged), obs.dtype)],
+                                 axis=-1)
         if self.frame_stack == 1:
             return self.model.predict(self.normalize(obs), state=state,
                                       episode_start=episode_start, deterministic=deterministic)
@@ -199,6 +212,9 @@ def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Po
         frames = frames_seen(model)
         if frames > 1:  # the statistics are those of the stacked observation
             venv = VecFrameStack(venv, frames)
+        if privileged_columns(model):  # and those of the privileged critic's observation
+            from .privileged import PrivilegedObservation
+            venv = PrivilegedObservation(venv)
         normalizer = VecNormalize.load(str(norm_path), venv)
     return SB3Policy(model, normalizer, name=f"{algo}={path}")
 

@@ -324,6 +324,14 @@ def train(
         # in step, so the eval env needs the training env's VecMonitor layer too.
         from stable_baselines3.common.vec_env import VecMonitor
         eval_env = VecMonitor(eval_env)
+    policy = cfg.policy
+    if cfg.privileged_critic:
+        if algo != "ppo":
+            raise ValueError(f"privileged_critic is a PPO option (an actor-critic with a value "
+                             f"function), got algo {algo!r}")
+        from .privileged import PrivilegedCriticPolicy, PrivilegedObservation
+        venv, eval_env = PrivilegedObservation(venv), PrivilegedObservation(eval_env)
+        policy = PrivilegedCriticPolicy
     if cfg.frame_stack > 1:
         # Stacked under VecNormalize, so that the observation statistics and the replay buffer
         # (which stores VecNormalize's original observations) see the stacked observation.
@@ -359,7 +367,7 @@ def train(
                           f"keeps one): the resumed SAC starts with an empty buffer",
                           stacklevel=2)
     else:
-        model = cls(cfg.policy, venv, seed=seed, device="cpu", tensorboard_log=tb_dir,
+        model = cls(policy, venv, seed=seed, device="cpu", tensorboard_log=tb_dir,
                     verbose=verbose, **cfg.algo_kwargs)
     done = int(model.num_timesteps)
     remaining = cfg.n_timesteps - done

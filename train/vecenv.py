@@ -71,7 +71,11 @@ class GymnasiumVecEnvAdapter(VecEnv):
         self.venv.close()
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        """The vector env's attribute for each env; one of its ``PER_VEHICLE`` attributes (a
+        value per vehicle, e.g. ``true_params``) gives each env its own, as a DummyVecEnv would."""
         value = getattr(self.venv.unwrapped, attr_name)
+        if attr_name in getattr(self.venv.unwrapped, "PER_VEHICLE", ()):
+            return [value[i] for i in self._get_indices(indices)]
         return [value for _ in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
