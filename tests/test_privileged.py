@@ -119,11 +119,27 @@ def test_privileged_critic_settings_are_checked():
         parse_hyperparams({"n_timesteps": 10, "privileged_critic": True, "policy": "CnnPolicy"})
 
 
-def test_privileged_critic_is_ppo_only(tmp_path):
+def test_sac_with_a_privileged_critic_deploys_on_the_env_observation(tmp_path):
+    """SAC: the actor is blind to the privileged columns, the twin Q-networks are not."""
     hyperparams = train.config.load_hyperparams("sac")
-    hyperparams["privileged_critic"] = True
+    hyperparams.update(privileged_critic=True, learning_starts=64, env_kwargs=RANDOMISED)
     conf = tmp_path / "sac.yml"
     conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
-    with pytest.raises(ValueError, match="privileged_critic is a PPO option"):
-        train.train("sac", timesteps=64, n_envs=2, out=tmp_path / "sac", progress_bar=False,
-                    hyperparams_file=conf)
+    run = train.train("sac", timesteps=256, n_envs=2, out=tmp_path / "sac", progress_bar=False,
+                      eval_every=10_000, checkpoint_every=10_000, seed=1, hyperparams_file=conf)
+    policy = train.load_policy(f"sac={run}")
+    model = policy.model
+    assert policy.privileged == N_PRIVILEGED
+    env = gym.make("SupercavDepth-v0")
+    obs = np.stack([env.reset(seed=s)[0] for s in range(4)])
+    zeros = np.concatenate([obs, np.zeros((4, N_PRIVILEGED), np.float32)], axis=1)
+    noise = zeros.copy()
+    noise[:, 7:] = np.random.default_rng(1).normal(size=(4, N_PRIVILEGED))
+    expected, _ = model.predict(zeros, deterministic=True)
+    np.testing.assert_array_equal(model.predict(noise, deterministic=True)[0], expected)
+    np.testing.assert_array_equal(policy.predict(obs)[0], expected)
+    actions = torch.as_tensor(expected)
+    with torch.no_grad():
+        q_zeros = model.critic(torch.as_tensor(zeros), actions)[0]
+        q_noise = model.critic(torch.as_tensor(noise), actions)[0]
+    assert not torch.equal(q_zeros, q_noise)

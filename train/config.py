@@ -55,7 +55,7 @@ SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack", "
 """Keys that are not constructor arguments of the algorithm: rl-zoo3's, and `train.training`'s
 own two (rl-zoo3 does not know them: delete them for rl-zoo3). ``nominal_fraction``: the
 fraction of the ``n_envs`` training envs (rounded down) that run without
-``domain_randomization``, on the nominal vehicle (default 0). ``privileged_critic`` (PPO, bool,
+``domain_randomization``, on the nominal vehicle (default 0). ``privileged_critic`` (bool,
 default false): the value function also sees what each episode drew, the policy does not
 (`train.privileged`)."""
 

@@ -1,4 +1,4 @@
-"""A privileged critic for PPO: the value function sees the episode's vehicle, the policy does not.
+"""A privileged critic: the value function sees the episode's vehicle, the policy does not.
 
 An asymmetric actor-critic (Pinto et al., "Asymmetric Actor Critic for Image-Based Robot
 Learning", RSS 2018). Under domain randomisation the return of a state depends on the vehicle
@@ -10,8 +10,9 @@ never reads (`train.policies.SB3Policy` adds them).
 `PrivilegedObservation` appends to each observation what the episode drew (`privileged_features`,
 read through ``get_attr`` from the env's ``true_params``, ``true_observation_delay`` and
 ``true_observation_noise``); `PrivilegedCriticPolicy` is SB3's ``ActorCriticPolicy`` whose actor's
-features extractor zeroes those columns. Turned on by ``privileged_critic: true`` in a PPO
-hyperparameter file (`train.config`).
+features extractor zeroes those columns, and `PrivilegedCriticSACPolicy` the same for SAC's
+actor (its twin Q-networks see everything). Turned on by ``privileged_critic: true`` in a
+hyperparameter file (`train.config`); `policy_class` names the policy for an algorithm.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from gymnasium import spaces
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.sac.policies import Actor, SACPolicy
 
 from supercav_env.params import HYDRODYNAMIC_FIELDS, VehicleParams
 from supercav_env.task import OBSERVATION_NAMES
@@ -118,3 +120,31 @@ class PrivilegedCriticPolicy(ActorCriticPolicy):
         data = super()._get_constructor_parameters()
         data["actor_inputs"] = self.actor_inputs
         return data
+
+
+class PrivilegedCriticSACPolicy(SACPolicy):
+    """SB3's ``SACPolicy`` (separate features extractors, as by default) whose actor is blind to
+    the observation's columns from ``actor_inputs`` on; the Q-networks see all of them."""
+
+    def __init__(self, *args: Any, actor_inputs: int = N_OBS, **kwargs: Any) -> None:
+        if kwargs.get("share_features_extractor"):
+            raise ValueError("PrivilegedCriticSACPolicy needs share_features_extractor=False (the "
+                             "actor's extractor is its own)")
+        self.actor_inputs = int(actor_inputs)
+        super().__init__(*args, **kwargs)
+
+    def make_actor(self, features_extractor: Any = None) -> Actor:
+        return super().make_actor(ActorInputs(self.observation_space, self.actor_inputs))
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data["actor_inputs"] = self.actor_inputs
+        return data
+
+
+def policy_class(algo: str) -> type:
+    """The privileged-critic policy of ``algo`` ("ppo" or "sac")."""
+    classes = {"ppo": PrivilegedCriticPolicy, "sac": PrivilegedCriticSACPolicy}
+    if algo not in classes:
+        raise ValueError(f"algo must be one of {sorted(classes)}, got {algo!r}")
+    return classes[algo]

@@ -326,12 +326,9 @@ def train(
         eval_env = VecMonitor(eval_env)
     policy = cfg.policy
     if cfg.privileged_critic:
-        if algo != "ppo":
-            raise ValueError(f"privileged_critic is a PPO option (an actor-critic with a value "
-                             f"function), got algo {algo!r}")
-        from .privileged import PrivilegedCriticPolicy, PrivilegedObservation
+        from .privileged import PrivilegedObservation, policy_class
         venv, eval_env = PrivilegedObservation(venv), PrivilegedObservation(eval_env)
-        policy = PrivilegedCriticPolicy
+        policy = policy_class(algo)
     if cfg.frame_stack > 1:
         # Stacked under VecNormalize, so that the observation statistics and the replay buffer
         # (which stores VecNormalize's original observations) see the stacked observation.
