@@ -82,7 +82,7 @@ def test_the_policy_cannot_read_the_privileged_columns(tmp_path):
     """A trained agent: its action does not move with the privileged columns, its value does;
     the loaded policy acts on the env's 7 components as the model on zeros in the others."""
     hyperparams = train.config.load_hyperparams("ppo")
-    hyperparams.update(privileged_critic=True, env_kwargs=RANDOMISED)
+    hyperparams.update(privileged_critic=True, env_kwargs=RANDOMISED, candidates=1)
     conf = tmp_path / "ppo.yml"
     conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
     run = train.train("ppo", timesteps=512, n_envs=2, out=tmp_path / "ppo", progress_bar=False,

@@ -277,7 +277,8 @@ def test_checkpoint_config_matches_train_and_resumes(algo, tmp_path):
     run = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
         train(algo, timesteps=64, seed=3, n_envs=1, env_kwargs=env_kwargs, out=run,
-              progress_bar=False, eval_every=10_000, checkpoint_every=32, callbacks=[Stop()])
+              progress_bar=False, eval_every=10_000, checkpoint_every=32, callbacks=[Stop()],
+              candidates=1)
     written = yaml.safe_load((run / "config.yml").read_text("utf-8"))
     assert sweep._finished_run(run, 64) is None  # mid-run: not taken for a finished trial
 

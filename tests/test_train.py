@@ -134,8 +134,14 @@ def test_shipped_hyperparams_parse(name):
     assert isinstance(cfg.algo_kwargs["policy_kwargs"], dict)
     kwargs = build_env_kwargs(cfg.env_kwargs)
     assert kwargs.get("control_period", 0.02) == (0.24 if period else 0.02)
-    # the 240 ms recipes train on the paper_sampling scenario's nominal vehicle
-    assert kwargs.get("domain_randomization", False) is (not period)
+    # the 240 ms recipes train on the paper_sampling scenario's nominal vehicle, the 20 ms ones
+    # on randomised vehicles (PPO's from a wider box of hydrodynamic coefficients and J_z)
+    assert bool(kwargs.get("domain_randomization", False)) is (not period)
+    if name == "ppo":
+        assert kwargs["domain_randomization"] == {"hydrodynamics": 0.25, "inertia": 0.25}
+        assert cfg.candidates == 2
+    else:
+        assert cfg.candidates == 1
 
 
 # --- policies -------------------------------------------------------------------------------------
@@ -165,7 +171,7 @@ def ppo_conf_with_normalised_obs(folder, **changes):
     """The shipped ppo.yml with observation normalisation on (so that the frozen statistics are
     exercised) and ``changes``, written to ``folder/ppo.yml``; returns its path."""
     hyperparams = train.config.load_hyperparams("ppo")
-    hyperparams.update(normalize="dict(norm_obs=True, norm_reward=True)", **changes)
+    hyperparams.update(normalize="dict(norm_obs=True, norm_reward=True)", candidates=1, **changes)
     conf = folder / "ppo.yml"
     conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
     return conf
@@ -286,7 +292,7 @@ def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
     out = tmp_path / "cut"
     with pytest.raises(KeyboardInterrupt):
         train.train("ppo", timesteps=1024, n_envs=2, out=out, progress_bar=False,
-                    eval_every=10_000, checkpoint_every=256, callbacks=[Stop()])
+                    eval_every=10_000, checkpoint_every=256, callbacks=[Stop()], candidates=1)
     assert not (out / "model.zip").exists()
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["wall_clock_s"] is None
@@ -391,7 +397,7 @@ def test_a_short_recipe_run_learns(tmp_path):
     weight falls and only a controller that integrates holds depth). The bar leaves room for
     seeds and last bits: this run gives 0.046 m, trim_hold 0.230 m."""
     run = train.train("ppo", timesteps=300_000, seed=0, out=tmp_path / "ppo",
-                      progress_bar=False)
+                      progress_bar=False, candidates=1)
     learned = train.evaluate(f"ppo={run}", episodes=50, seed=5000)
     trim = train.evaluate("trim_hold", episodes=50, seed=5000)
     assert trim["rms_depth_error_mean"] > 0.15
@@ -403,7 +409,8 @@ def test_native_vector_env_trains(tmp_path):
     """--vec native: the env's numpy vector env through train.vecenv.GymnasiumVecEnvAdapter."""
     pytest.importorskip("train.vecenv")
     out = train.train("ppo", timesteps=512, n_envs=2, vec="native", out=tmp_path / "nat",
-                      progress_bar=False, eval_every=10_000, checkpoint_every=10_000)
+                      progress_bar=False, eval_every=10_000, checkpoint_every=10_000,
+                      candidates=1)
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["vec"] == "native" and config["total_timesteps"] == 512
     with pytest.raises(ValueError, match="vec must be one of"):

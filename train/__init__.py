@@ -13,7 +13,8 @@ In Python::
 
 Modules: `train.config` (rl-zoo3 hyperparameters, env kwargs), `train.training` (SB3 runs),
 `train.policies` (`load_policy`), `train.evaluation` (seeded episodes and metrics),
-`train.benchmark` (the standard suite, tables, figures: ``train.benchmark.benchmark()``).
+`train.benchmark` (the standard suite, tables, figures: ``train.benchmark.benchmark()``),
+`train.privileged` (the ``privileged_critic`` option: a critic that sees each episode's vehicle).
 """
 
 from __future__ import annotations

@@ -24,6 +24,9 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--seed", type=int, default=0, help="run seed (default 0)")
         p.add_argument("--n-envs", type=int, default=None,
                        help="training envs (default: n_envs of the YAML)")
+        p.add_argument("--candidates", type=int, default=None,
+                       help="runs trained side by side, the best on the selection episodes "
+                            "kept (default: candidates of the YAML; 1 for a single run)")
         p.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V",
                        help="env kwargs, e.g. control_period=0.24 reward_weights.alpha_margin=0.7")
         p.add_argument("--out", default=None, help=f"run folder (default runs/{algo})")
@@ -125,7 +128,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                     resume=args.resume, vec=args.vec, hyperparams_file=args.conf_file,
                     progress_bar=not args.no_progress_bar,
                     eval_every=args.eval_every or EVAL_EVERY,
-                    checkpoint_every=args.checkpoint_every or CHECKPOINT_EVERY)
+                    checkpoint_every=args.checkpoint_every or CHECKPOINT_EVERY,
+                    candidates=args.candidates)
         print(f"run folder: {run} ({time.perf_counter() - start:.1f} s)")
         return 0
     if args.command == "evaluate":

@@ -8,8 +8,8 @@ such as ``"dict(norm_obs=True, norm_reward=True)"``; VecNormalize's ``gamma`` fo
 algorithm's ``gamma``), ``frame_stack`` (the policy sees the last N observations: VecFrameStack,
 under VecNormalize so that SAC's replay buffer holds stacked observations; rl-zoo3 stacks over
 VecNormalize), ``policy_kwargs`` (dict or a Python string evaluated with ``nn`` =
-``torch.nn`` and ``dict`` only), ``env_kwargs``, and this package's own ``nominal_fraction`` and
-``privileged_critic`` (see `SPECIAL_KEYS`); ``learning_rate``/``clip_range`` may be
+``torch.nn`` and ``dict`` only), ``env_kwargs``, and this package's own ``nominal_fraction``,
+``privileged_critic`` and ``candidates`` (see `SPECIAL_KEYS`); ``learning_rate``/``clip_range`` may be
 ``"lin_<value>"`` (linear decay to 0). Every other key goes to the algorithm's constructor.
 
 Environment keyword arguments are plain data (YAML/JSON-able) in configs and on the command line;
@@ -51,9 +51,11 @@ DATACLASS_KWARGS: dict[str, type] = {
 """Env keyword arguments whose value is a dataclass, given as a dict of its fields."""
 
 SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack", "env_kwargs",
-                "nominal_fraction", "privileged_critic")
+                "nominal_fraction", "privileged_critic", "candidates")
 """Keys that are not constructor arguments of the algorithm: rl-zoo3's, and `train.training`'s
-own two (rl-zoo3 does not know them: delete them for rl-zoo3). ``nominal_fraction``: the
+own three (rl-zoo3 does not know them: delete them for rl-zoo3, which then trains one run of
+the rest). ``candidates`` (int, default 1): a run trains that many candidates side by side and
+keeps the best on the selection episodes (`train.selection`). ``nominal_fraction``: the
 fraction of the ``n_envs`` training envs (rounded down) that run without
 ``domain_randomization``, on the nominal vehicle (default 0). ``privileged_critic`` (bool,
 default false): the value function also sees what each episode drew, the policy does not
@@ -110,6 +112,7 @@ class AlgoConfig:
     normalize: dict[str, Any] | None  # VecNormalize kwargs, None: no normalisation
     frame_stack: int  # observations the policy sees, newest last (1: the current one only)
     privileged_critic: bool  # the critic also sees each episode's vehicle (train.privileged)
+    candidates: int  # runs trained per seed, the best kept (train.selection)
     algo_kwargs: dict[str, Any]  # constructor arguments, schedules and policy_kwargs built
     env_kwargs: dict[str, Any]  # plain data (see build_env_kwargs)
 
@@ -133,6 +136,9 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
         raise ValueError("nominal_fraction needs env_kwargs with domain_randomization (the "
                          "setting of the other envs)")
     nominal_envs = int(fraction * n_envs + 1e-9)
+    candidates = hp.pop("candidates", 1)
+    if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 1:
+        raise ValueError(f"candidates must be an int >= 1, got {candidates!r}")
     privileged = hp.pop("privileged_critic", False)
     if not isinstance(privileged, bool):
         raise ValueError(f"privileged_critic must be true or false, got {privileged!r}")
@@ -166,7 +172,7 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
     if "train_freq" in hp and isinstance(hp["train_freq"], list):
         hp["train_freq"] = tuple(hp["train_freq"])
     return AlgoConfig(n_envs, n_timesteps, policy, nominal_envs, normalize, frame_stack,
-                      privileged, hp, dict(env_kwargs))
+                      privileged, candidates, hp, dict(env_kwargs))
 
 
 # --- environment keyword arguments ----------------------------------------------------------------

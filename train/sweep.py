@@ -3,7 +3,9 @@ nominal,randomised`` (needs ``pip install 'supercav-env[ray]'``; see the README'
 
 Every (algorithm, seed, scenario) is one Ray Tune trial, and it calls the same function
 ``python -m train ppo|sac`` calls (`train.training.train`): same hyperparameters (the algorithm's
-YAML), same seeds, same run folder. The trial's environment is its scenario's
+YAML), same seeds, same run folder. A trial is one run (``candidates=1``): where the YAML trains
+several candidates per seed (`train.selection`), a sweep over run seeds measures the runs the
+recipe chooses among, each with its Tune checkpoints. The trial's environment is its scenario's
 (`train.benchmark.SCENARIOS`) over the YAML's ``env_kwargs``. ``domain_randomization`` is set
 explicitly from the scenario, so PPO's YAML default (randomised) does not carry over into
 "nominal".
@@ -299,7 +301,7 @@ def run_trial(config: dict[str, Any]) -> None:
         kwargs = dict(timesteps=timesteps, seed=seed, n_envs=config["n_envs"],
                       env_kwargs=env_kwargs, out=run_dir, vec=config["vec"], progress_bar=False,
                       eval_every=config["eval_every"] or EVAL_EVERY,
-                      checkpoint_every=checkpoint_every, callbacks=[callback])
+                      checkpoint_every=checkpoint_every, callbacks=[callback], candidates=1)
         if checkpoint is None:
             train(algo, **kwargs)
         else:

@@ -23,6 +23,10 @@ Seeds (disjoint from the benchmark's episode seeds 0..9999, `train.benchmark`): 
 are reset first with seeds ``TRAIN_SEED_BASE + 1000·seed + i`` (env i) and then run on their own
 random streams; the EvalCallback's env with ``EVAL_SEED_BASE + seed``; the model (torch, numpy
 sampling) with ``seed``.
+
+With ``candidates: K`` in the hyperparameters, the run folder holds the candidate that
+`train.selection` kept (its ``model.zip``, ``vecnormalize.pkl``), every candidate's own run folder
+under ``candidates/``, and ``selection.json``; the candidates are runs of seeds K·seed … K·seed + K − 1.
 """
 
 from __future__ import annotations
@@ -213,6 +217,13 @@ def _same_numbers_less_time(model: Any) -> Iterator[None]:
         torch.distributions.Distribution.set_default_validate_args(validate)
 
 
+def command_line() -> str | None:
+    """``python -m train ...`` as this process was started, or None if it was not."""
+    if Path(sys.argv[0]).parent.name != "train":
+        return None
+    return shlex.join([Path(sys.executable).name, "-m", "train", *sys.argv[1:]])
+
+
 def _run_dir_of(resume: Path) -> Path:
     """The run folder of a resume path: a run folder, its model.zip, or checkpoints/x.zip."""
     if resume.is_dir():
@@ -237,6 +248,7 @@ def train(
     checkpoint_every: int = CHECKPOINT_EVERY,
     verbose: int = 0,
     callbacks: list[Any] | None = None,
+    candidates: int | None = None,
 ) -> Path:
     """Train ``algo`` and write a run folder (see the module docstring); returns its path.
 
@@ -264,6 +276,8 @@ def train(
         verbose: SB3 verbosity.
         callbacks: extra SB3 callbacks, called after the EvalCallback and the CheckpointCallback
             at every step (`train.sweep` reports each new checkpoint to Ray Tune this way).
+        candidates: runs to train and choose from (`train.selection`); default the YAML's
+            ``candidates`` (1 if it has none). 1 trains one run of the same configuration.
     """
     import torch
     from stable_baselines3.common.callbacks import EvalCallback
@@ -301,6 +315,8 @@ def train(
         if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
             raise ValueError(f"n_envs must be an int >= 1, got {n_envs!r}")
         hyperparams["n_envs"] = int(n_envs)
+    if candidates is not None:
+        hyperparams["candidates"] = candidates  # checked by parse_hyperparams
     cfg = parse_hyperparams(hyperparams)
     n_envs = cfg.n_envs
     vec_used = vec if n_envs > 1 else "dummy"
@@ -313,6 +329,15 @@ def train(
     else:
         run_dir = Path("runs") / algo
     run_dir.mkdir(parents=True, exist_ok=True)
+    if cfg.candidates > 1:
+        if resume_path is not None:
+            raise ValueError(f"resume {str(resume)!r} is a run of {cfg.candidates} candidates; "
+                             f"resume one candidate's own folder (candidates/c<j>/), then run "
+                             f"the same command again to choose")
+        from .selection import train_candidates
+        return train_candidates(algo, seed, hyperparams, run_dir, dict(
+            vec=vec, progress_bar=progress_bar and bool(callbacks), eval_every=eval_every,
+            checkpoint_every=checkpoint_every, verbose=verbose), callbacks)
 
     train_seed = TRAIN_SEED_BASE + 1000 * seed
     if cfg.nominal_envs:
@@ -399,8 +424,7 @@ def train(
         },
         "resumed_from": str(resume) if resume is not None else None,
         "resumed_at_timesteps": done if resume is not None else None,
-        "command": shlex.join([Path(sys.executable).name, "-m", "train", *sys.argv[1:]])
-        if Path(sys.argv[0]).parent.name == "train" else None,
+        "command": command_line(),
         "wall_clock_s": None,  # filled in when the run ends
     }
     # Written before training too, so that an interrupted run's checkpoints can be resumed.

@@ -1,0 +1,104 @@
+"""``candidates: K``: K ordinary runs per training seed, the best on the selection episodes kept."""
+
+from __future__ import annotations
+
+import filecmp
+
+import numpy as np
+import pytest
+import yaml
+
+import train
+from train.config import parse_hyperparams
+from train.selection import SELECTION_EPISODES, SELECTION_SEED, candidate_seeds, choose
+
+
+def scores(*rows):
+    """Selection metrics from (nominal rms, nominal endings, randomised endings) rows."""
+    return [{"nominal_rms": r, "nominal_alpha_endings": n, "randomised_rms": 0.05,
+             "randomised_alpha_endings": e} for r, n, e in rows]
+
+
+def test_choose_puts_endings_before_precision():
+    assert choose(scores((0.030, 0, 1), (0.034, 0, 0))) == 1  # an ending outweighs 4 mm
+    assert choose(scores((0.030, 1, 0), (0.034, 0, 0))) == 1  # on either scenario
+    assert choose(scores((0.031, 0, 0), (0.029, 0, 0), (0.030, 0, 0))) == 1
+    assert choose(scores((0.030, 0, 2), (0.033, 0, 3))) == 0  # fewer, when all end
+    assert choose(scores((0.030, 0, 0), (0.030, 0, 0))) == 0  # the first of exact ties
+
+
+def test_candidate_seeds_of_different_training_seeds_are_disjoint():
+    assert candidate_seeds(0, 2) == [0, 1] and candidate_seeds(3, 2) == [6, 7]
+    seen = [s for seed in range(50) for s in candidate_seeds(seed, 3)]
+    assert sorted(seen) == list(range(150))
+    # the selection episodes are apart from every other seed range of the project
+    assert SELECTION_SEED >= 10_000
+    from train.training import EVAL_SEED_BASE
+    assert SELECTION_SEED + max(SELECTION_EPISODES.values()) <= EVAL_SEED_BASE
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "2"])
+def test_candidates_must_be_a_positive_int(bad):
+    with pytest.raises(ValueError, match=f"candidates must be an int >= 1, got {bad!r}"):
+        parse_hyperparams({"n_timesteps": 10, "candidates": bad})
+    assert parse_hyperparams({"n_timesteps": 10}).candidates == 1
+
+
+@pytest.fixture(scope="module")
+def two_candidates(tmp_path_factory):
+    """A run of 2 tiny PPO candidates (training seed 2: run seeds 4 and 5), side by side."""
+    folder = tmp_path_factory.mktemp("selection")
+    hyperparams = train.config.load_hyperparams("ppo")
+    hyperparams.update(candidates=2, n_timesteps=512, n_envs=2)
+    conf = folder / "ppo.yml"
+    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
+    run = train.train("ppo", seed=2, out=folder / "run", progress_bar=False, eval_every=256,
+                      checkpoint_every=256, hyperparams_file=conf)
+    return folder, run
+
+
+def test_the_run_keeps_the_chosen_candidate(two_candidates):
+    _, run = two_candidates
+    config = yaml.safe_load((run / "config.yml").read_text())
+    assert config["seed"] == 2 and config["seeds"]["candidates"] == [4, 5]
+    assert config["hyperparams"]["candidates"] == 2
+    assert config["selection"]["first_seed"] == SELECTION_SEED
+    listed = config["candidates"]
+    assert [c["seed"] for c in listed] == [4, 5]
+    assert [c["folder"] for c in listed] == ["candidates/c0", "candidates/c1"]
+    assert config["chosen"] == choose(listed)
+    kept = run / listed[config["chosen"]]["folder"]
+    for name in ("model.zip", "vecnormalize.pkl"):
+        assert filecmp.cmp(run / name, kept / name, shallow=False), name
+    for c in listed:  # each candidate is an ordinary, finished run of its own seed
+        own = yaml.safe_load((run / c["folder"] / "config.yml").read_text())
+        assert own["seed"] == c["seed"] and own["total_timesteps"] == 512
+        assert "candidates" not in own["hyperparams"]
+        assert np.isfinite(c["nominal_rms"]) and c["randomised_alpha_endings"] >= 0
+    train.load_policy(f"ppo={run}").predict(np.zeros(7, np.float32))
+
+
+def test_a_candidate_is_the_run_of_its_seed(two_candidates, tmp_path):
+    """Candidate 1 of training seed 2, trained in its own process, is bit for bit the run
+    ``train(seed=5)`` of the same configuration makes here."""
+    from stable_baselines3 import PPO
+
+    folder, run = two_candidates
+    alone = train.train("ppo", seed=5, out=tmp_path / "alone", progress_bar=False,
+                        eval_every=256, checkpoint_every=256,
+                        hyperparams_file=run / "candidates" / "c1" / "hyperparams.yml")
+    a = PPO.load(alone / "model.zip", device="cpu").policy.state_dict()
+    b = PPO.load(run / "candidates" / "c1" / "model.zip", device="cpu").policy.state_dict()
+    for name in a:
+        assert np.array_equal(a[name].numpy(), b[name].numpy()), name
+
+
+def test_a_rerun_trains_no_finished_candidate_again(two_candidates):
+    folder, run = two_candidates
+    model = run / "candidates" / "c0" / "model.zip"
+    before = model.stat().st_mtime_ns
+    train.train("ppo", seed=2, out=run, progress_bar=False, eval_every=256, checkpoint_every=256,
+                hyperparams_file=folder / "ppo.yml")
+    assert model.stat().st_mtime_ns == before
+    with pytest.raises(ValueError, match="resume one candidate's own folder"):
+        train.train("ppo", resume=run, progress_bar=False)

@@ -1,0 +1,134 @@
+"""Several candidates per training seed, the best kept: ``candidates: K`` in a hyperparameter file.
+
+``python -m train ppo --seed S`` with ``candidates: K`` trains K ordinary runs of the same
+configuration, with run seeds K·S … K·S + K − 1 (`candidate_seeds`), side by side in one process
+each (as many at once as there are CPUs), each into ``RUN/candidates/c{j}/``. Each candidate is
+then flown on the selection episodes (`SELECTION_EPISODES` from seed `SELECTION_SEED`: disjoint
+from the benchmark's, the validation's and the tuners' seeds below 10 000, the EvalCallback's
+900 000 + seed and the training envs' from 1 000 000) and the run keeps the one `choose` picks:
+the fewest α-limit endings there, and among equals the lowest RMS depth error on the nominal
+vehicle. ``RUN/`` then holds that candidate's ``model.zip`` and ``vecnormalize.pkl``, and its
+``config.yml`` records every candidate's selection metrics and which was kept.
+
+Selection is part of the recipe: a run costs K trainings, the choice sees none of the episodes
+an agent is judged on, and the same seed gives the same choice.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import shutil
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from supercav_env import ENV_ID
+
+SELECTION_SEED = 800_000
+"""Reset seed of the first selection episode (every scenario starts here)."""
+SELECTION_EPISODES = {"nominal": 100, "randomised": 1000}
+"""Selection episodes per benchmark scenario (`train.benchmark.SCENARIOS`)."""
+RULE = ("fewest alpha-limit endings on the selection episodes (all scenarios), then lowest "
+        "nominal RMS depth error")
+
+
+def candidate_seeds(seed: int, candidates: int) -> list[int]:
+    """Run seeds of the candidates of training seed ``seed``: K·seed … K·seed + K − 1."""
+    return [candidates * seed + j for j in range(candidates)]
+
+
+def selection_metrics(algo: str, run_dir: str | Path) -> dict[str, float]:
+    """A run's mean RMS depth error (m) and α-limit endings on each scenario's selection
+    episodes: ``{"nominal_rms": ..., "nominal_alpha_endings": ..., "randomised_rms": ...}``."""
+    from .benchmark import scenario_kwargs
+    from .evaluation import evaluate
+
+    out: dict[str, float] = {}
+    for scenario, episodes in SELECTION_EPISODES.items():
+        metrics = evaluate(f"{algo}={run_dir}", episodes, SELECTION_SEED,
+                           scenario_kwargs(scenario)).metrics
+        out[f"{scenario}_rms"] = float(metrics["rms_depth_error"].mean())
+        out[f"{scenario}_alpha_endings"] = int(metrics["alpha_limit_rate"].sum())
+    return out
+
+
+def choose(metrics: list[dict[str, float]]) -> int:
+    """Index of the candidate `RULE` keeps (the first among exact ties)."""
+    def key(j: int) -> tuple[int, float]:
+        m = metrics[j]
+        endings = sum(int(m[f"{s}_alpha_endings"]) for s in SELECTION_EPISODES)
+        return endings, float(m["nominal_rms"])
+    return min(range(len(metrics)), key=key)
+
+
+def _finished(run_dir: Path) -> bool:
+    config = run_dir / "config.yml"
+    if not (config.is_file() and (run_dir / "model.zip").is_file()):
+        return False
+    return (yaml.safe_load(config.read_text("utf-8")) or {}).get("wall_clock_s") is not None
+
+
+def _train_and_score(algo: str, seed: int, run_dir: Path, train_kwargs: dict[str, Any]
+                     ) -> dict[str, Any]:
+    """One candidate: trained (unless its folder holds a finished run), then scored."""
+    from .training import train
+
+    if not _finished(run_dir):
+        train(algo, seed=seed, out=run_dir, **train_kwargs)
+    config = yaml.safe_load((run_dir / "config.yml").read_text("utf-8"))
+    return {"seed": seed, "wall_clock_s": config["wall_clock_s"],
+            **selection_metrics(algo, run_dir)}
+
+
+def train_candidates(algo: str, seed: int, hyperparams: dict[str, Any], run_dir: Path,
+                     train_kwargs: dict[str, Any], callbacks: list[Any] | None = None) -> Path:
+    """Train and choose (see the module docstring); returns ``run_dir``.
+
+    ``hyperparams``: the run's rl-zoo3 hyperparameters (``candidates`` among them, env kwargs
+    merged); ``train_kwargs``: the other `train.training.train` arguments of every candidate.
+    With ``callbacks`` (SB3 callbacks cannot cross processes) the candidates train one after the
+    other in this process, each with them. A candidate whose folder already holds a finished run
+    is not trained again, so an interrupted run continues where it stopped.
+    """
+    k = int(hyperparams["candidates"])
+    start = time.perf_counter()
+    folders = [run_dir / "candidates" / f"c{j}" for j in range(k)]
+    single = {key: value for key, value in hyperparams.items() if key != "candidates"}
+    jobs = []
+    for folder, s in zip(folders, candidate_seeds(seed, k)):
+        folder.mkdir(parents=True, exist_ok=True)
+        conf = folder / "hyperparams.yml"
+        conf.write_text(yaml.safe_dump({ENV_ID: single}, sort_keys=False), "utf-8")
+        jobs.append((algo, s, folder, {**train_kwargs, "hyperparams_file": conf}))
+    if callbacks:
+        scores = [_train_and_score(a, s, f, {**kw, "callbacks": callbacks})
+                  for a, s, f, kw in jobs]
+    else:
+        workers = min(k, os.cpu_count() or 1)
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            scores = list(pool.map(_train_and_score, *zip(*jobs)))
+    chosen = choose(scores)
+    for name in ("model.zip", "vecnormalize.pkl", "versions.json"):
+        if (folders[chosen] / name).is_file():
+            shutil.copyfile(folders[chosen] / name, run_dir / name)
+    config = yaml.safe_load((folders[chosen] / "config.yml").read_text("utf-8"))
+    from .training import command_line
+    config.update(
+        seed=seed, hyperparams=hyperparams,
+        seeds={"candidates": candidate_seeds(seed, k), "kept": config["seeds"]},
+        command=command_line(),
+        candidates=[{"folder": str(f.relative_to(run_dir)), **score}
+                    for f, score in zip(folders, scores)],
+        chosen=chosen,
+        selection={"first_seed": SELECTION_SEED, "episodes": dict(SELECTION_EPISODES),
+                   "rule": RULE},
+        wall_clock_s=round(time.perf_counter() - start, 1))
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False), "utf-8")
+    (run_dir / "selection.json").write_text(json.dumps(
+        {"chosen": chosen, "candidates": config["candidates"]}, indent=2) + "\n", "utf-8")
+    return run_dir
