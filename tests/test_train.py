@@ -134,14 +134,9 @@ def test_shipped_hyperparams_parse(name):
     assert isinstance(cfg.algo_kwargs["policy_kwargs"], dict)
     kwargs = build_env_kwargs(cfg.env_kwargs)
     assert kwargs.get("control_period", 0.02) == (0.24 if period else 0.02)
-    # the 240 ms recipes train on the paper_sampling scenario's nominal vehicle, the 20 ms ones
-    # on randomised vehicles (PPO's from a wider box of hydrodynamic coefficients and J_z)
-    assert bool(kwargs.get("domain_randomization", False)) is (not period)
-    if name == "ppo":
-        assert kwargs["domain_randomization"] == {"hydrodynamics": 0.25, "inertia": 0.25}
-        assert cfg.candidates == 2
-    else:
-        assert cfg.candidates == 1
+    # the 240 ms recipes train on the paper_sampling scenario's nominal vehicle
+    assert kwargs.get("domain_randomization", False) is (not period)
+    assert cfg.candidates == (2 if name == "ppo" else 1)
 
 
 # --- policies -------------------------------------------------------------------------------------

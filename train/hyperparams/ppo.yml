@@ -5,9 +5,10 @@
 SupercavDepth-v0:
   # Two candidates per training seed (run seeds 2S and 2S + 1), trained side by side, one per
   # core; the run keeps the one with the fewest α-limit endings, then the lowest nominal RMS, on
-  # selection episodes no validation or benchmark run uses (train/selection.py). A single run of
-  # this recipe ends few randomised episodes but lost to the PID on the nominal vehicle on one
-  # seed in seven; rl-zoo3 does not know this key (delete it there: one run).
+  # selection episodes no validation or benchmark run uses (train/selection.py). Every single
+  # run of this recipe tried beat the PID, but they end from none to 17 of 5000 randomised
+  # validation episodes at the α-limit; the choice keeps the one that ends fewer. rl-zoo3 does
+  # not know this key (delete it there: one run).
   candidates: 2
   # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
   # randomised vehicles in one compiled step). 2M steps, about 2 minutes of training per
@@ -42,10 +43,8 @@ SupercavDepth-v0:
     # step). A fiftieth (0.14 per step left) still outweighs the per-step costs an early end
     # saves (about 0.004 near the target) many times over.
     reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02}
-    # Train on randomised vehicles, noise and delay: the agent trained on the nominal vehicle
-    # alone ended 46 % of the "randomised" episodes by the α-limit. The hydrodynamic
-    # coefficients and J_z are drawn from ±25 % instead of the env's documented ±15 % (every
-    # other range as documented): the endings left at ±15 % were on vehicles at the edge of that
-    # box, and the wider box ended 5 of 35 000 randomised validation episodes over seven seeds,
-    # against 76 in 50 000 over ten.
-    domain_randomization: {hydrodynamics: 0.25, inertia: 0.25}
+    # Train on randomised vehicles, noise and delay (the env's documented ranges): the agent
+    # trained on the nominal vehicle alone ended 46 % of the "randomised" episodes by the
+    # α-limit; this one 3 %, and it is also the better one on the nominal task (0.0268 m
+    # against 0.0297 m, seed 1; both with the earlier recipe, 8 envs × 256, 1M steps).
+    domain_randomization: true
