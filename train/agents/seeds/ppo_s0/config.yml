@@ -12,6 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -29,15 +30,41 @@ hyperparams:
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
-      termination_weight: 0.02
       alpha_weight: 3.0
+      termination_weight: 0.02
     domain_randomization: true
 seeds:
-  model: 0
-  train_envs_first_reset: 1000000..1000031
-  eval_callback_env: 900000
+  candidates:
+  - 0
+  - 1
+  kept:
+    model: 0
+    train_envs_first_reset: 1000000..1000031
+    eval_callback_env: 900000
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 0 --conf-file runs/hp/X5.yml --out runs/X5_s0
-  --no-progress-bar
-wall_clock_s: 118.4
+command: python -m train ppo --seed 0 --out runs/RX_s0 --no-progress-bar
+wall_clock_s: 168.1
+candidates:
+- folder: candidates/c0
+  seed: 0
+  wall_clock_s: 155.4
+  nominal_rms: 0.029608978185612936
+  nominal_alpha_endings: 0
+  randomised_rms: 0.049360201889953194
+  randomised_alpha_endings: 1
+- folder: candidates/c1
+  seed: 1
+  wall_clock_s: 153.5
+  nominal_rms: 0.02822367008127535
+  nominal_alpha_endings: 0
+  randomised_rms: 0.04719447244314457
+  randomised_alpha_endings: 3
+chosen: 0
+selection:
+  first_seed: 800000
+  episodes:
+    nominal: 100
+    randomised: 1000
+  rule: fewest alpha-limit endings on the selection episodes (all scenarios), then
+    lowest nominal RMS depth error

@@ -12,6 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -29,15 +30,41 @@ hyperparams:
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
-      termination_weight: 0.02
       alpha_weight: 3.0
+      termination_weight: 0.02
     domain_randomization: true
 seeds:
-  model: 1
-  train_envs_first_reset: 1001000..1001031
-  eval_callback_env: 900001
+  candidates:
+  - 2
+  - 3
+  kept:
+    model: 2
+    train_envs_first_reset: 1002000..1002031
+    eval_callback_env: 900002
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 1 --conf-file runs/hp/X5.yml --out runs/X5_s1
-  --no-progress-bar
-wall_clock_s: 118.3
+command: python -m train ppo --seed 1 --out runs/RX_s1 --no-progress-bar
+wall_clock_s: 153.5
+candidates:
+- folder: candidates/c0
+  seed: 2
+  wall_clock_s: 138.6
+  nominal_rms: 0.02966140378547537
+  nominal_alpha_endings: 0
+  randomised_rms: 0.04866405760022734
+  randomised_alpha_endings: 0
+- folder: candidates/c1
+  seed: 3
+  wall_clock_s: 140.6
+  nominal_rms: 0.028053366709749627
+  nominal_alpha_endings: 0
+  randomised_rms: 0.04637268437809148
+  randomised_alpha_endings: 2
+chosen: 0
+selection:
+  first_seed: 800000
+  episodes:
+    nominal: 100
+    randomised: 1000
+  rule: fewest alpha-limit endings on the selection episodes (all scenarios), then
+    lowest nominal RMS depth error

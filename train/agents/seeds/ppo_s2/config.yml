@@ -12,6 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -29,15 +30,41 @@ hyperparams:
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
-      termination_weight: 0.02
       alpha_weight: 3.0
+      termination_weight: 0.02
     domain_randomization: true
 seeds:
-  model: 2
-  train_envs_first_reset: 1002000..1002031
-  eval_callback_env: 900002
+  candidates:
+  - 4
+  - 5
+  kept:
+    model: 5
+    train_envs_first_reset: 1005000..1005031
+    eval_callback_env: 900005
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 2 --conf-file runs/hp/X5.yml --out runs/X5_s2
-  --no-progress-bar
-wall_clock_s: 110.2
+command: python -m train ppo --seed 2 --out runs/RX_s2 --no-progress-bar
+wall_clock_s: 240.5
+candidates:
+- folder: candidates/c0
+  seed: 4
+  wall_clock_s: 225.2
+  nominal_rms: 0.027419692043183872
+  nominal_alpha_endings: 0
+  randomised_rms: 0.04645226310065302
+  randomised_alpha_endings: 2
+- folder: candidates/c1
+  seed: 5
+  wall_clock_s: 229.8
+  nominal_rms: 0.030388616572040675
+  nominal_alpha_endings: 0
+  randomised_rms: 0.05029076851773379
+  randomised_alpha_endings: 0
+chosen: 1
+selection:
+  first_seed: 800000
+  episodes:
+    nominal: 100
+    randomised: 1000
+  rule: fewest alpha-limit endings on the selection episodes (all scenarios), then
+    lowest nominal RMS depth error

@@ -12,6 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -29,15 +30,41 @@ hyperparams:
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
-      termination_weight: 0.02
       alpha_weight: 3.0
+      termination_weight: 0.02
     domain_randomization: true
 seeds:
-  model: 3
-  train_envs_first_reset: 1003000..1003031
-  eval_callback_env: 900003
+  candidates:
+  - 6
+  - 7
+  kept:
+    model: 6
+    train_envs_first_reset: 1006000..1006031
+    eval_callback_env: 900006
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 3 --conf-file runs/hp/X5.yml --out runs/X5_s3
-  --no-progress-bar
-wall_clock_s: 113.1
+command: python -m train ppo --seed 3 --out runs/RX_s3 --no-progress-bar
+wall_clock_s: 166.5
+candidates:
+- folder: candidates/c0
+  seed: 6
+  wall_clock_s: 147.4
+  nominal_rms: 0.029836839008828477
+  nominal_alpha_endings: 0
+  randomised_rms: 0.04913534210036666
+  randomised_alpha_endings: 1
+- folder: candidates/c1
+  seed: 7
+  wall_clock_s: 151.2
+  nominal_rms: 0.0293345859237767
+  nominal_alpha_endings: 0
+  randomised_rms: 0.04905021815200808
+  randomised_alpha_endings: 4
+chosen: 0
+selection:
+  first_seed: 800000
+  episodes:
+    nominal: 100
+    randomised: 1000
+  rule: fewest alpha-limit endings on the selection episodes (all scenarios), then
+    lowest nominal RMS depth error

@@ -12,6 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -29,15 +30,41 @@ hyperparams:
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
-      termination_weight: 0.02
       alpha_weight: 3.0
+      termination_weight: 0.02
     domain_randomization: true
 seeds:
-  model: 4
-  train_envs_first_reset: 1004000..1004031
-  eval_callback_env: 900004
+  candidates:
+  - 8
+  - 9
+  kept:
+    model: 9
+    train_envs_first_reset: 1009000..1009031
+    eval_callback_env: 900009
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 4 --conf-file runs/hp/X5.yml --out runs/X5_s4
-  --no-progress-bar
-wall_clock_s: 113.8
+command: python -m train ppo --seed 4 --out runs/RX_s4 --no-progress-bar
+wall_clock_s: 153.4
+candidates:
+- folder: candidates/c0
+  seed: 8
+  wall_clock_s: 139.7
+  nominal_rms: 0.030713919451775103
+  nominal_alpha_endings: 0
+  randomised_rms: 0.05006481560704084
+  randomised_alpha_endings: 3
+- folder: candidates/c1
+  seed: 9
+  wall_clock_s: 141.0
+  nominal_rms: 0.02922399827718898
+  nominal_alpha_endings: 0
+  randomised_rms: 0.047810919197892446
+  randomised_alpha_endings: 0
+chosen: 1
+selection:
+  first_seed: 800000
+  episodes:
+    nominal: 100
+    randomised: 1000
+  rule: fewest alpha-limit endings on the selection episodes (all scenarios), then
+    lowest nominal RMS depth error
