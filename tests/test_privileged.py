@@ -25,6 +25,17 @@ from train.training import make_vec_env
 RANDOMISED = {"domain_randomization": True}
 
 
+def privileged_run(algo, folder, timesteps, seed, **changes):
+    """A short run of ``algo``'s shipped recipe with the privileged critic, one candidate."""
+    hyperparams = train.config.load_hyperparams(algo)
+    hyperparams.update(privileged_critic=True, env_kwargs=RANDOMISED, candidates=1, **changes)
+    conf = folder / f"{algo}.yml"
+    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
+    return train.train(algo, timesteps=timesteps, n_envs=2, out=folder / algo, seed=seed,
+                       progress_bar=False, eval_every=256, checkpoint_every=256,
+                       hyperparams_file=conf)
+
+
 def test_features_of_a_known_vehicle():
     nominal = VehicleParams()
     drawn = VehicleParams(mass=nominal.mass * 1.04, rudder_conversion_time=0.030,
@@ -81,12 +92,7 @@ def test_wrapper_reads_each_episode_on_native_and_dummy_envs():
 def test_the_policy_cannot_read_the_privileged_columns(tmp_path):
     """A trained agent: its action does not move with the privileged columns, its value does;
     the loaded policy acts on the env's 7 components as the model on zeros in the others."""
-    hyperparams = train.config.load_hyperparams("ppo")
-    hyperparams.update(privileged_critic=True, env_kwargs=RANDOMISED, candidates=1)
-    conf = tmp_path / "ppo.yml"
-    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
-    run = train.train("ppo", timesteps=512, n_envs=2, out=tmp_path / "ppo", progress_bar=False,
-                      eval_every=256, checkpoint_every=256, seed=2, hyperparams_file=conf)
+    run = privileged_run("ppo", tmp_path, timesteps=512, seed=2)
     policy = train.load_policy(f"ppo={run}")
     model = policy.model
     assert model.observation_space.shape == (7 + N_PRIVILEGED,)
@@ -121,12 +127,7 @@ def test_privileged_critic_settings_are_checked():
 
 def test_sac_with_a_privileged_critic_deploys_on_the_env_observation(tmp_path):
     """SAC: the actor is blind to the privileged columns, the twin Q-networks are not."""
-    hyperparams = train.config.load_hyperparams("sac")
-    hyperparams.update(privileged_critic=True, learning_starts=64, env_kwargs=RANDOMISED)
-    conf = tmp_path / "sac.yml"
-    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
-    run = train.train("sac", timesteps=256, n_envs=2, out=tmp_path / "sac", progress_bar=False,
-                      eval_every=10_000, checkpoint_every=10_000, seed=1, hyperparams_file=conf)
+    run = privileged_run("sac", tmp_path, timesteps=256, seed=1, learning_starts=64)
     policy = train.load_policy(f"sac={run}")
     model = policy.model
     assert policy.privileged == N_PRIVILEGED
