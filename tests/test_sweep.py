@@ -265,7 +265,7 @@ def test_checkpoint_config_matches_train_and_resumes(algo, tmp_path):
     resumed trial does), without Ray."""
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from train.training import train
+    from train.training import finished_run, train
 
     class Stop(BaseCallback):  # interrupt after the first checkpoint, as a killed trial
         def _on_step(self) -> bool:
@@ -280,7 +280,7 @@ def test_checkpoint_config_matches_train_and_resumes(algo, tmp_path):
               progress_bar=False, eval_every=10_000, checkpoint_every=32, callbacks=[Stop()],
               candidates=1)
     written = yaml.safe_load((run / "config.yml").read_text("utf-8"))
-    assert sweep._finished_run(run, 64) is None  # mid-run: not taken for a finished trial
+    assert finished_run(run, 64) is None  # mid-run: not taken for a finished trial
 
     ckpt = tmp_path / "tune_checkpoint"  # the layout the trial's TuneCheckpointReport writes
     (ckpt / "checkpoints").mkdir(parents=True)

@@ -8,7 +8,8 @@ from the benchmark's, the validation's and the tuners' seeds below 10 000, the E
 900 000 + seed and the training envs' from 1 000 000) and the run keeps the one `choose` picks:
 the fewest α-limit endings there, and among equals the lowest RMS depth error on the nominal
 vehicle. ``RUN/`` then holds that candidate's ``model.zip`` and ``vecnormalize.pkl``, and its
-``config.yml`` records every candidate's selection metrics and which was kept.
+``config.yml`` records every candidate's selection metrics (``candidates``) and which was kept
+(``chosen``).
 
 Selection is part of the recipe: a run costs K trainings, the choice sees none of the episodes
 an agent is judged on, and the same seed gives the same choice.
@@ -16,7 +17,6 @@ an agent is judged on, and the same seed gives the same choice.
 
 from __future__ import annotations
 
-import json
 import multiprocessing
 import os
 import shutil
@@ -66,21 +66,15 @@ def choose(metrics: list[dict[str, float]]) -> int:
     return min(range(len(metrics)), key=key)
 
 
-def _finished(run_dir: Path) -> bool:
-    config = run_dir / "config.yml"
-    if not (config.is_file() and (run_dir / "model.zip").is_file()):
-        return False
-    return (yaml.safe_load(config.read_text("utf-8")) or {}).get("wall_clock_s") is not None
-
-
 def _train_and_score(algo: str, seed: int, run_dir: Path, train_kwargs: dict[str, Any]
                      ) -> dict[str, Any]:
     """One candidate: trained (unless its folder holds a finished run), then scored."""
-    from .training import train
+    from .training import finished_run, train
 
-    if not _finished(run_dir):
+    config = finished_run(run_dir)
+    if config is None:
         train(algo, seed=seed, out=run_dir, **train_kwargs)
-    config = yaml.safe_load((run_dir / "config.yml").read_text("utf-8"))
+        config = finished_run(run_dir)
     return {"seed": seed, "wall_clock_s": config["wall_clock_s"],
             **selection_metrics(algo, run_dir)}
 
@@ -129,6 +123,4 @@ def train_candidates(algo: str, seed: int, hyperparams: dict[str, Any], run_dir:
                    "rule": RULE},
         wall_clock_s=round(time.perf_counter() - start, 1))
     (run_dir / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False), "utf-8")
-    (run_dir / "selection.json").write_text(json.dumps(
-        {"chosen": chosen, "candidates": config["candidates"]}, indent=2) + "\n", "utf-8")
     return run_dir

@@ -213,17 +213,6 @@ def total_timesteps(algo: str, timesteps: int | None) -> int:
 
 
 # --- the trial (runs in a Ray worker) --------------------------------------------------------------
-def _finished_run(run_dir: Path, timesteps: int) -> dict[str, Any] | None:
-    """The config.yml of a run folder that `train.training.train` completed to ``timesteps``."""
-    import yaml
-    path = run_dir / "config.yml"
-    if not (path.is_file() and (run_dir / "model.zip").is_file()):
-        return None
-    config = yaml.safe_load(path.read_text("utf-8"))
-    done = config.get("wall_clock_s") is not None  # train() fills it in when the run ends
-    return config if done and int(config.get("total_timesteps") or 0) >= timesteps else None
-
-
 def _link_or_copy(src: Path, dst: Path) -> None:
     dst.parent.mkdir(parents=True, exist_ok=True)
     try:
@@ -276,7 +265,7 @@ def run_trial(config: dict[str, Any]) -> None:
     from ray import tune
 
     from .checkpoints import PREFIX
-    from .training import CHECKPOINT_EVERY, EVAL_EVERY, train
+    from .training import CHECKPOINT_EVERY, EVAL_EVERY, finished_run, train
 
     algo, scenario, seed = config["algo"], config["scenario"], int(config["seed"])
     trial_dir = Path(config["experiment_dir"]) / trial_name(algo, scenario, seed)
@@ -294,7 +283,7 @@ def run_trial(config: dict[str, Any]) -> None:
             raise RuntimeError(f"injected failure of trial {trial_name(algo, scenario, seed)} "
                                f"(fail_once, for tests)")
 
-    finished = _finished_run(run_dir, timesteps)
+    finished = finished_run(run_dir, timesteps)
     if finished is None:
         checkpoint = tune.get_checkpoint()
         callback = _report_callback(run_dir, checkpoint_every, timesteps, inject_failure)
@@ -311,7 +300,7 @@ def run_trial(config: dict[str, Any]) -> None:
                     raise FileNotFoundError(f"Tune checkpoint {ckpt} of trial "
                                             f"{trial_name(algo, scenario, seed)} holds no model")
                 train(algo, resume=zips[-1], **kwargs)
-        finished = _finished_run(run_dir, timesteps)
+        finished = finished_run(run_dir, timesteps)
         if finished is None:
             raise RuntimeError(f"train() returned but {run_dir} holds no finished run")
     with tempfile.TemporaryDirectory(prefix="supercav_final_") as tmp:

@@ -26,7 +26,8 @@ sampling) with ``seed``.
 
 With ``candidates: K`` in the hyperparameters, the run folder holds the candidate that
 `train.selection` kept (its ``model.zip``, ``vecnormalize.pkl``), every candidate's own run folder
-under ``candidates/``, and ``selection.json``; the candidates are runs of seeds K·seed … K·seed + K − 1.
+under ``candidates/``, and in ``config.yml`` every candidate's scores and which was kept; the
+candidates are runs of seeds K·seed … K·seed + K − 1.
 """
 
 from __future__ import annotations
@@ -222,6 +223,17 @@ def command_line() -> str | None:
     if Path(sys.argv[0]).parent.name != "train":
         return None
     return shlex.join([Path(sys.executable).name, "-m", "train", *sys.argv[1:]])
+
+
+def finished_run(run_dir: Path, timesteps: int = 0) -> dict[str, Any] | None:
+    """The config.yml of a run folder that `train` completed (to ``timesteps`` at least), or
+    None: `train` fills in ``wall_clock_s`` only when the run ends."""
+    path = run_dir / "config.yml"
+    if not (path.is_file() and (run_dir / "model.zip").is_file()):
+        return None
+    config = yaml.safe_load(path.read_text("utf-8")) or {}
+    done = config.get("wall_clock_s") is not None
+    return config if done and int(config.get("total_timesteps") or 0) >= timesteps else None
 
 
 def _run_dir_of(resume: Path) -> Path:
