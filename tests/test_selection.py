@@ -13,18 +13,31 @@ from train.config import parse_hyperparams
 from train.selection import SELECTION_EPISODES, SELECTION_SEED, candidate_seeds, choose
 
 
-def scores(*rows):
-    """Selection metrics from (nominal rms, nominal endings, randomised endings) rows."""
-    return [{"nominal_rms": r, "nominal_alpha_endings": n, "randomised_rms": 0.05,
-             "randomised_alpha_endings": e} for r, n, e in rows]
+def scores(*rows, margin=-0.002):
+    """Selection metrics from (nominal rms, nominal near misses, randomised near misses, randomised
+    endings) rows; every candidate ``margin`` m (paired upper bound) ahead of the PID."""
+    return [{"nominal_rms": r, "nominal_alpha_endings": 0, "nominal_near_misses": n,
+             "nominal_pid_margin": margin, "randomised_rms": 0.05, "randomised_alpha_endings": e,
+             "randomised_near_misses": m, "randomised_pid_margin": margin}
+            for r, n, m, e in rows]
 
 
-def test_choose_puts_endings_before_precision():
-    assert choose(scores((0.030, 0, 1), (0.034, 0, 0))) == 1  # an ending outweighs 4 mm
-    assert choose(scores((0.030, 1, 0), (0.034, 0, 0))) == 1  # on either scenario
-    assert choose(scores((0.031, 0, 0), (0.029, 0, 0), (0.030, 0, 0))) == 1
-    assert choose(scores((0.030, 0, 2), (0.033, 0, 3))) == 0  # fewer, when all end
-    assert choose(scores((0.030, 0, 0), (0.030, 0, 0))) == 0  # the first of exact ties
+def test_choose_puts_near_misses_before_precision():
+    assert choose(scores((0.030, 0, 1, 0), (0.034, 0, 0, 0))) == 1  # a near miss outweighs 4 mm
+    assert choose(scores((0.030, 1, 0, 0), (0.034, 0, 0, 0))) == 1  # on either scenario
+    assert choose(scores((0.031, 0, 0, 0), (0.029, 0, 0, 0), (0.030, 0, 0, 0))) == 1
+    assert choose(scores((0.030, 0, 2, 1), (0.033, 0, 3, 0))) == 0  # fewer, even with an ending
+    assert choose(scores((0.030, 0, 0, 0), (0.030, 0, 0, 0))) == 0  # the first of exact ties
+
+
+def test_choose_keeps_a_candidate_that_beats_the_pid():
+    rows = scores((0.028, 0, 6, 0), (0.032, 0, 2, 0), (0.030, 0, 9, 1))
+    rows[1]["nominal_pid_margin"] = 0.0002  # level with the PID on the nominal vehicle
+    assert choose(rows) == 0  # the fewest near misses of the two that beat it
+    rows[2]["randomised_pid_margin"] = 0.001
+    assert choose(rows) == 0
+    rows[0]["nominal_pid_margin"] = 0.0
+    assert choose(rows) == 1  # none beats it: the fewest near misses of all
 
 
 def test_candidate_seeds_of_different_training_seeds_are_disjoint():
@@ -75,6 +88,8 @@ def test_the_run_keeps_the_chosen_candidate(two_candidates):
         assert own["seed"] == c["seed"] and own["total_timesteps"] == 512
         assert "candidates" not in own["hyperparams"]
         assert np.isfinite(c["nominal_rms"]) and c["randomised_alpha_endings"] >= 0
+        assert c["randomised_near_misses"] >= c["randomised_alpha_endings"]
+        assert np.isfinite(c["nominal_pid_margin"]) and np.isfinite(c["randomised_pid_margin"])
     train.load_policy(f"ppo={run}").predict(np.zeros(7, np.float32))
 
 

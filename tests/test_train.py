@@ -136,7 +136,7 @@ def test_shipped_hyperparams_parse(name):
     assert kwargs.get("control_period", 0.02) == (0.24 if period else 0.02)
     # the 240 ms recipes train on the paper_sampling scenario's nominal vehicle
     assert kwargs.get("domain_randomization", False) is (not period)
-    assert cfg.candidates == (2 if name == "ppo" else 1)
+    assert cfg.candidates == (3 if name == "ppo" else 1)
 
 
 # --- policies -------------------------------------------------------------------------------------
@@ -257,7 +257,7 @@ def test_frame_stacked_agent_acts_as_on_the_stacked_training_env(tmp_path):
         np.testing.assert_array_equal(state, stacked)
         seen, _, start, _ = ref.step(expected)
         ends += int(start[0])
-    with pytest.raises(ValueError, match=r"state must be the stack .* shape \(1, 21\)"):
+    with pytest.raises(ValueError, match=r"state must be what predict returned .* shape \(1, 21\)"):
         policy.predict(stacked[:, -7:], state=np.zeros(7))
     assert ends >= 2
 

@@ -9,8 +9,9 @@ algorithm's ``gamma``), ``frame_stack`` (the policy sees the last N observations
 under VecNormalize so that SAC's replay buffer holds stacked observations; rl-zoo3 stacks over
 VecNormalize), ``policy_kwargs`` (dict or a Python string evaluated with ``nn`` =
 ``torch.nn`` and ``dict`` only), ``env_kwargs``, and this package's own ``nominal_fraction``,
-``privileged_critic`` and ``candidates`` (see `SPECIAL_KEYS`); ``learning_rate``/``clip_range`` may be
-``"lin_<value>"`` (linear decay to 0). Every other key goes to the algorithm's constructor.
+``privileged_critic``, ``previous_action`` and ``candidates`` (see `SPECIAL_KEYS`);
+``learning_rate``/``clip_range`` may be ``"lin_<value>"`` (linear decay to 0). Every other key
+goes to the algorithm's constructor.
 
 Environment keyword arguments are plain data (YAML/JSON-able) in configs and on the command line;
 `build_env_kwargs` turns the dataclass-valued ones (``params``, ``start``, ``reward_weights``)
@@ -43,6 +44,14 @@ def algo_class(algo: str) -> Any:
     if algo not in classes:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
     return classes[algo]
+
+
+def load_model(algo: str, path: str | Path, **kwargs: Any) -> Any:
+    """``algo_class(algo).load(path, **kwargs)``, with the replay buffer class rebuilt rather than
+    read: a SAC saved with n-step returns records the ``NStepReplayBuffer`` SB3 chose for it, and
+    SB3 warns on load that ``n_steps`` is ignored beside a given buffer class; rebuilt from
+    ``n_steps``, it is the same buffer with the same arguments."""
+    return algo_class(algo).load(path, custom_objects={"replay_buffer_class": None}, **kwargs)
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 
 DATACLASS_KWARGS: dict[str, type] = {
@@ -51,15 +60,16 @@ DATACLASS_KWARGS: dict[str, type] = {
 """Env keyword arguments whose value is a dataclass, given as a dict of its fields."""
 
 SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack", "env_kwargs",
-                "nominal_fraction", "privileged_critic", "candidates")
+                "nominal_fraction", "privileged_critic", "previous_action", "candidates")
 """Keys that are not constructor arguments of the algorithm: rl-zoo3's, and `train.training`'s
-own three (rl-zoo3 does not know them: delete them for rl-zoo3, which then trains one run of
+own four (rl-zoo3 does not know them: delete them for rl-zoo3, which then trains one run of
 the rest). ``candidates`` (int, default 1): a run trains that many candidates side by side and
 keeps the best on the selection episodes (`train.selection`). ``nominal_fraction``: the
 fraction of the ``n_envs`` training envs (rounded down) that run without
 ``domain_randomization``, on the nominal vehicle (default 0). ``privileged_critic`` (bool,
 default false): the value function also sees what each episode drew, the policy does not
-(`train.privileged`)."""
+(`train.privileged`). ``previous_action`` (bool, default false): each observation also holds
+the action sent at the previous step (`train.previous_action`), before any ``frame_stack``."""
 
 
 def hyperparams_path(algo: str) -> Path:
@@ -112,6 +122,7 @@ class AlgoConfig:
     normalize: dict[str, Any] | None  # VecNormalize kwargs, None: no normalisation
     frame_stack: int  # observations the policy sees, newest last (1: the current one only)
     privileged_critic: bool  # the critic also sees each episode's vehicle (train.privileged)
+    previous_action: bool  # the observation also holds the last action (train.previous_action)
     candidates: int  # runs trained per seed, the best kept (train.selection)
     algo_kwargs: dict[str, Any]  # constructor arguments, schedules and policy_kwargs built
     env_kwargs: dict[str, Any]  # plain data (see build_env_kwargs)
@@ -145,6 +156,12 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
     if privileged and frame_stack > 1:
         raise ValueError(f"privileged_critic needs frame_stack 1 (the privileged columns follow "
                          f"one observation), got frame_stack {frame_stack}")
+    previous = hp.pop("previous_action", False)
+    if not isinstance(previous, bool):
+        raise ValueError(f"previous_action must be true or false, got {previous!r}")
+    if privileged and previous:
+        raise ValueError("privileged_critic and previous_action cannot be combined (the "
+                         "privileged columns follow the env's observation)")
     if privileged and policy != "MlpPolicy":
         raise ValueError(f"privileged_critic brings its own policy class; policy must be "
                          f"'MlpPolicy', got {policy!r}")
@@ -172,7 +189,7 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
     if "train_freq" in hp and isinstance(hp["train_freq"], list):
         hp["train_freq"] = tuple(hp["train_freq"])
     return AlgoConfig(n_envs, n_timesteps, policy, nominal_envs, normalize, frame_stack,
-                      privileged, candidates, hp, dict(env_kwargs))
+                      privileged, previous, candidates, hp, dict(env_kwargs))
 
 
 # --- environment keyword arguments ----------------------------------------------------------------

@@ -26,8 +26,9 @@ spec                        policy
 
 Trained agents are wrapped in `SB3Policy`: ``predict`` takes RAW environment observations and
 applies the run's VecNormalize observation statistics inside, frozen (never updated); an agent
-trained on stacked observations (``frame_stack``) keeps its stack as the recurrent ``state``; an
-agent trained with a privileged critic (`train.privileged`) is given zeros for the columns its
+trained on stacked observations (``frame_stack``) or with the previous action in its
+observation (`train.previous_action`) keeps them as the recurrent ``state``; an agent trained
+with a privileged critic (`train.privileged`) is given zeros for the columns its
 policy never reads.
 """
 
@@ -47,7 +48,7 @@ from supercav_env import ENV_ID
 from supercav_env.params import CONTROL_PERIOD
 from supercav_env.task import OBSERVATION_NAMES
 
-from .config import ALGOS, algo_class
+from .config import ALGOS, load_model
 
 N_OBS = len(OBSERVATION_NAMES)
 """Components of one observation of the env."""
@@ -66,13 +67,25 @@ def privileged_columns(model: Any) -> int:
     return 0 if inputs is None else int(np.prod(model.observation_space.shape)) - int(inputs)
 
 
+def previous_action_seen(model: Any) -> bool:
+    """Whether an SB3 model's observations hold the previous action after each of the env's
+    (`train.previous_action`: a column bounded by ±1 where the env's are bounded by ±10; it is
+    the last column's bound with or without VecFrameStack, which repeats each bound k times)."""
+    from .previous_action import ACTION_BOUND
+
+    low = np.asarray(model.observation_space.low).reshape(-1)
+    size = low.size - privileged_columns(model)
+    return size > N_OBS and float(low[size - 1]) == -ACTION_BOUND
+
+
 def frames_seen(model: Any) -> int:
     """How many observations of the env an SB3 model's policy sees at once (``frame_stack``)."""
     size = int(np.prod(model.observation_space.shape)) - privileged_columns(model)
-    if size % N_OBS:
-        raise ValueError(f"model observation size {size} is not a multiple of the env's "
-                         f"{N_OBS} observations")
-    return size // N_OBS
+    width = N_OBS + previous_action_seen(model)
+    if size % width:
+        raise ValueError(f"model observation size {size} is not a multiple of {width} (the "
+                         f"env's {N_OBS} observations{' and the previous action' * (width > N_OBS)})")
+    return size // width
 
 
 class SB3Policy:
@@ -81,9 +94,12 @@ class SB3Policy:
     Args:
         model: a stable-baselines3 algorithm (PPO, SAC). An observation space of k · 7
             components means a policy trained on the last k observations (VecFrameStack, newest
-            last, under VecNormalize): ``predict`` then keeps them, raw, as its ``state`` (shape
-            (N, k · 7)), zero where ``episode_start`` is true or ``state`` is None, as
-            VecFrameStack does at a reset; pass the returned state back at every step.
+            last, under VecNormalize); of k · 8, each with the previous action after it
+            (`train.previous_action`). ``predict`` then keeps them, raw, as its ``state``, shape
+            (N, k · w), followed by the action it returned if the policy sees the previous
+            action (shape (N, k · 8 + 1)); zero where ``episode_start`` is true or ``state`` is
+            None, as VecFrameStack and `train.previous_action.PreviousAction` do at a reset.
+            Pass the returned state back at every step.
         normalizer: the run's `VecNormalize` (its ``obs_rms``, ``clip_obs`` and ``epsilon`` are
             used; ``training`` is set False), or None if the run did not normalise; for a
             stacked policy its statistics are those of the stacked observation.
@@ -93,6 +109,7 @@ class SB3Policy:
     def __init__(self, model: Any, normalizer: Any | None = None, name: str = "agent") -> None:
         self.frame_stack = frames_seen(model)
         self.privileged = privileged_columns(model)
+        self.previous_action = previous_action_seen(model)
         self.model = model
         self.normalizer = normalizer
         if normalizer is not None:
@@ -110,7 +127,8 @@ class SB3Policy:
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """SB3 ``predict`` on raw observations, shape (7,) or (N, 7); returns ((1,) or (N, 1)
-        actions, the recurrent state: None, or for a stacked policy the raw stack (N, k · 7))."""
+        actions, the recurrent state: None, or for a policy with a history the raw stack and
+        the last action, see the class docstring)."""
         obs = np.asarray(observation)
         if obs.shape[-1:] != (N_OBS,) or obs.ndim not in (1, 2):
             raise ValueError(f"observation must have shape ({N_OBS},) or (N, {N_OBS}), got shape "
@@ -118,25 +136,33 @@ class SB3Policy:
         if self.privileged:  # zeros where the critic saw the episode's vehicle
             obs = np.concatenate([obs, np.zeros((*obs.shape[:-1], self.privileged), obs.dtype)],
                                  axis=-1)
-        if self.frame_stack == 1:
+        if self.frame_stack == 1 and not self.previous_action:
             return self.model.predict(self.normalize(obs), state=state,
                                       episode_start=episode_start, deterministic=deterministic)
         rows = obs.reshape(-1, N_OBS).astype(np.float32)
-        width = self.frame_stack * N_OBS
+        frame = N_OBS + self.previous_action
+        width = self.frame_stack * frame
+        size = width + self.previous_action  # the stack, then the action returned last
         if state is None:
-            stack = np.zeros((len(rows), width), np.float32)
+            state = np.zeros((len(rows), size), np.float32)
         else:
-            stack = np.array(state, dtype=np.float32)
-            if stack.size != len(rows) * width:
-                raise ValueError(f"state must be the stack predict returned, shape "
-                                 f"({len(rows)}, {width}), got shape {stack.shape}")
-            stack = stack.reshape(len(rows), width)
+            state = np.array(state, dtype=np.float32)
+            if state.size != len(rows) * size:
+                raise ValueError(f"state must be what predict returned as its state, shape "
+                                 f"({len(rows)}, {size}), got shape {state.shape}")
+            state = state.reshape(len(rows), size)
         if episode_start is not None:
-            stack[np.broadcast_to(np.asarray(episode_start, dtype=bool), len(rows))] = 0.0
-        stack = np.concatenate([stack[:, N_OBS:], rows], axis=1)
+            state[np.broadcast_to(np.asarray(episode_start, dtype=bool), len(rows))] = 0.0
+        newest = np.concatenate([rows, state[:, width:]], axis=1)
+        stack = np.concatenate([state[:, frame:width], newest], axis=1)
         seen = self.normalize(stack)
         action, _ = self.model.predict(seen if obs.ndim == 2 else seen[0],
                                        deterministic=deterministic)
+        if self.previous_action:
+            from .previous_action import ACTION_BOUND
+            sent = np.clip(np.asarray(action, np.float32).reshape(len(rows), -1)[:, :1],
+                           -ACTION_BOUND, ACTION_BOUND)
+            stack = np.concatenate([stack, sent], axis=1)
         return action, stack
 
     def __repr__(self) -> str:
@@ -205,10 +231,13 @@ def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Po
     )
 
     model_path, norm_path = resolve_run(path)
-    model = algo_class(algo).load(model_path, device="cpu")
+    model = load_model(algo, model_path, device="cpu")
     normalizer = None
     if norm_path is not None:
         venv = DummyVecEnv([lambda: env if env is not None else gym.make(ENV_ID)])
+        if previous_action_seen(model):
+            from .previous_action import PreviousAction
+            venv = PreviousAction(venv)
         frames = frames_seen(model)
         if frames > 1:  # the statistics are those of the stacked observation
             venv = VecFrameStack(venv, frames)

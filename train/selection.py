@@ -1,15 +1,20 @@
 """Several candidates per training seed, the best kept: ``candidates: K`` in a hyperparameter file.
 
 ``python -m train ppo --seed S`` with ``candidates: K`` trains K ordinary runs of the same
-configuration, with run seeds K·S … K·S + K − 1 (`candidate_seeds`), side by side in one process
-each (as many at once as there are CPUs), each into ``RUN/candidates/c{j}/``. Each candidate is
-then flown on the selection episodes (`SELECTION_EPISODES` from seed `SELECTION_SEED`: disjoint
-from the benchmark's, the validation's and the tuners' seeds below 10 000, the EvalCallback's
-900 000 + seed and the training envs' from 1 000 000) and the run keeps the one `choose` picks:
-the fewest α-limit endings there, and among equals the lowest RMS depth error on the nominal
-vehicle. ``RUN/`` then holds that candidate's ``model.zip`` and ``vecnormalize.pkl``, and its
-``config.yml`` records every candidate's selection metrics (``candidates``) and which was kept
-(``chosen``).
+configuration, with run seeds K·S … K·S + K − 1 (`candidate_seeds`), all at once in one process
+each (each on one thread: with more candidates than CPUs they share them, which keeps every CPU
+busy to the end), each into ``RUN/candidates/c{j}/``. Each candidate is then flown on the
+selection episodes (`SELECTION_EPISODES` from seed `SELECTION_SEED`: disjoint from the
+benchmark's, the validation's and the tuners' seeds below 10 000, the EvalCallback's 900 000 +
+seed and the training envs' from 1 000 000) and the run keeps the one `choose` picks. Of the
+candidates that beat the tuned PID there on every scenario (the paired 95 % upper bound of the
+difference of RMS depth error below zero; of all of them if none does), that is the one with
+the fewest near misses (episodes whose |α| passes `NEAR_MISS` α_S, the α-limit endings among
+them), and among equals the lowest RMS depth error on the nominal vehicle. Near misses, not
+endings: on 1000 randomised episodes they are several times as many, so they tell apart the
+runs that will end more often where the endings alone are one or two either way. ``RUN/`` then
+holds the kept candidate's ``model.zip`` and ``vecnormalize.pkl``, and its ``config.yml``
+records every candidate's selection metrics (``candidates``) and which was kept (``chosen``).
 
 Selection is part of the recipe: a run costs K trainings, the choice sees none of the episodes
 an agent is judged on, and the same seed gives the same choice.
@@ -18,13 +23,13 @@ an agent is judged on, and the same seed gives the same choice.
 from __future__ import annotations
 
 import multiprocessing
-import os
 import shutil
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from supercav_env import ENV_ID
@@ -33,8 +38,14 @@ SELECTION_SEED = 800_000
 """Reset seed of the first selection episode (every scenario starts here)."""
 SELECTION_EPISODES = {"nominal": 100, "randomised": 1000}
 """Selection episodes per benchmark scenario (`train.benchmark.SCENARIOS`)."""
-RULE = ("fewest alpha-limit endings on the selection episodes (all scenarios), then lowest "
-        "nominal RMS depth error")
+NEAR_MISS = 0.95
+"""-: an episode whose |α| passes this fraction of α_S (or that ends at the α-limit) is a near miss."""
+REFERENCE = "pid"
+"""The controller a candidate must beat on the selection episodes (`choose`)."""
+RULE = ("among the candidates that beat the tuned PID on every scenario's selection episodes "
+        "(paired 95 % upper bound of the RMS difference below zero; all, if none does): fewest "
+        "near misses (|alpha| above 0.95 alpha_S, endings included), then lowest nominal RMS "
+        "depth error")
 
 
 def candidate_seeds(seed: int, candidates: int) -> list[int]:
@@ -43,27 +54,39 @@ def candidate_seeds(seed: int, candidates: int) -> list[int]:
 
 
 def selection_metrics(algo: str, run_dir: str | Path) -> dict[str, float]:
-    """A run's mean RMS depth error (m) and α-limit endings on each scenario's selection
-    episodes: ``{"nominal_rms": ..., "nominal_alpha_endings": ..., "randomised_rms": ...}``."""
-    from .benchmark import scenario_kwargs
+    """A run's mean RMS depth error (m), α-limit endings, near misses (`NEAR_MISS`) and paired
+    margin over `REFERENCE` (mean + 95 % half-width of run − reference, m) on each scenario's
+    selection episodes: ``{"nominal_rms": ..., "nominal_alpha_endings": ...,
+    "nominal_near_misses": ..., "nominal_pid_margin": ..., "randomised_rms": ...}``."""
+    from .benchmark import paired_difference, scenario_kwargs
     from .evaluation import evaluate
 
     out: dict[str, float] = {}
     for scenario, episodes in SELECTION_EPISODES.items():
-        metrics = evaluate(f"{algo}={run_dir}", episodes, SELECTION_SEED,
-                           scenario_kwargs(scenario)).metrics
+        kwargs = scenario_kwargs(scenario)
+        metrics = evaluate(f"{algo}={run_dir}", episodes, SELECTION_SEED, kwargs).metrics
+        reference = evaluate(REFERENCE, episodes, SELECTION_SEED, kwargs).metrics
         out[f"{scenario}_rms"] = float(metrics["rms_depth_error"].mean())
         out[f"{scenario}_alpha_endings"] = int(metrics["alpha_limit_rate"].sum())
+        out[f"{scenario}_near_misses"] = int(np.sum(
+            (metrics["worst_alpha_ratio"] > NEAR_MISS) | (metrics["alpha_limit_rate"] > 0)))
+        mean, half = paired_difference(metrics["rms_depth_error"],
+                                       reference["rms_depth_error"])
+        out[f"{scenario}_{REFERENCE}_margin"] = mean + half
     return out
 
 
 def choose(metrics: list[dict[str, float]]) -> int:
     """Index of the candidate `RULE` keeps (the first among exact ties)."""
+    def beats(j: int) -> bool:
+        return all(metrics[j][f"{s}_{REFERENCE}_margin"] < 0 for s in SELECTION_EPISODES)
+
     def key(j: int) -> tuple[int, float]:
         m = metrics[j]
-        endings = sum(int(m[f"{s}_alpha_endings"]) for s in SELECTION_EPISODES)
-        return endings, float(m["nominal_rms"])
-    return min(range(len(metrics)), key=key)
+        near = sum(int(m[f"{s}_near_misses"]) for s in SELECTION_EPISODES)
+        return near, float(m["nominal_rms"])
+    eligible = [j for j in range(len(metrics)) if beats(j)] or list(range(len(metrics)))
+    return min(eligible, key=key)
 
 
 def _train_and_score(algo: str, seed: int, run_dir: Path, train_kwargs: dict[str, Any]
@@ -103,8 +126,7 @@ def train_candidates(algo: str, seed: int, hyperparams: dict[str, Any], run_dir:
         scores = [_train_and_score(a, s, f, {**kw, "callbacks": callbacks})
                   for a, s, f, kw in jobs]
     else:
-        workers = min(k, os.cpu_count() or 1)
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(k, mp_context=multiprocessing.get_context("spawn")) as pool:
             scores = list(pool.map(_train_and_score, *zip(*jobs)))
     chosen = choose(scores)
     for name in ("model.zip", "vecnormalize.pkl", "versions.json"):

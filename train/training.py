@@ -54,6 +54,7 @@ from .config import (
     algo_class,
     build_env_kwargs,
     load_hyperparams,
+    load_model,
     parse_hyperparams,
     plain_env_kwargs,
 )
@@ -366,6 +367,9 @@ def train(
         from .privileged import PrivilegedObservation, policy_class
         venv, eval_env = PrivilegedObservation(venv), PrivilegedObservation(eval_env)
         policy = policy_class(algo)
+    if cfg.previous_action:
+        from .previous_action import PreviousAction
+        venv, eval_env = PreviousAction(venv), PreviousAction(eval_env)
     if cfg.frame_stack > 1:
         # Stacked under VecNormalize, so that the observation statistics and the replay buffer
         # (which stores VecNormalize's original observations) see the stacked observation.
@@ -391,8 +395,8 @@ def train(
     if resume_path is not None:
         from .policies import resolve_run
         model_path, _ = resolve_run(resume_path)
-        model = cls.load(model_path, env=venv, device="cpu", tensorboard_log=tb_dir,
-                         verbose=verbose)
+        model = load_model(algo, model_path, env=venv, device="cpu", tensorboard_log=tb_dir,
+                           verbose=verbose)
         checkpoint, _, buffer = checkpoint_files(model_path.parent, model.num_timesteps)
         if algo == "sac" and model_path == checkpoint and buffer.is_file():
             model.load_replay_buffer(buffer)

@@ -20,7 +20,7 @@ pytestmark = pytest.mark.compat
 ROOT = Path(__file__).resolve().parents[2]
 
 
-TRAIN_ONLY_KEYS = ("nominal_fraction", "privileged_critic", "candidates")
+TRAIN_ONLY_KEYS = ("nominal_fraction", "privileged_critic", "previous_action", "candidates")
 """`train.config.SPECIAL_KEYS` that rl-zoo3 does not know."""
 
 

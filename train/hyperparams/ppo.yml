@@ -3,15 +3,16 @@
 # --conf-file train/hyperparams/ppo.yml` (rl-zoo3 passes env_kwargs to gym.make as given; the env
 # takes reward_weights as a dict of RewardWeights fields).
 SupercavDepth-v0:
-  # Two candidates per training seed (run seeds 2S and 2S + 1), trained side by side, one per
-  # core; the run keeps the one with the fewest α-limit endings, then the lowest nominal RMS, on
-  # selection episodes no validation or benchmark run uses (train/selection.py). Every single
-  # run of this recipe tried beat the PID, but they end from none to 17 of 5000 randomised
-  # validation episodes at the α-limit; the choice keeps the one that ends fewer. rl-zoo3 does
-  # not know this key (delete it there: one run).
-  candidates: 2
+  # Three candidates per training seed (run seeds 3S, 3S + 1 and 3S + 2), trained all at once
+  # on the cores; the run keeps the one with the fewest near misses (|α| above 0.95 α_S, the
+  # α-limit endings among them), then the lowest nominal RMS, on selection episodes no
+  # validation or benchmark run uses (train/selection.py). Every single run of this recipe
+  # tried beat the PID, but they end from none to 58 of 5000 randomised validation episodes at
+  # the α-limit; the choice keeps one that ends few. rl-zoo3 does not know this key (delete it
+  # there: one run).
+  candidates: 3
   # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
-  # randomised vehicles in one compiled step). 2M steps, about 2 minutes of training per
+  # randomised vehicles in one compiled step). 2M steps, about 2.5 minutes of CPU per
   # candidate. Every seed tried and every recipe before this one: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 2e6
