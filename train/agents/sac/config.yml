@@ -1,6 +1,6 @@
 algo: sac
 env_id: SupercavDepth-v0
-seed: 2
+seed: 3
 n_envs: 32
 nominal_envs: 0
 vec: native
@@ -35,11 +35,11 @@ hyperparams:
     domain_randomization: true
   n_steps: 8
 seeds:
-  model: 2
-  train_envs_first_reset: 1002000..1002031
-  eval_callback_env: 900002
+  model: 3
+  train_envs_first_reset: 1003000..1003031
+  eval_callback_env: 900003
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 2 --conf-file runs/hp/SR.yml --out runs/SR_s2
+command: python -m train sac --seed 3 --conf-file runs/hp/SR.yml --out runs/SR_s3
   --no-progress-bar
-wall_clock_s: 487.7
+wall_clock_s: 498.8

@@ -12,7 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  candidates: 2
+  candidates: 3
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -35,36 +35,58 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 4
-  - 5
+  - 6
+  - 7
+  - 8
   kept:
-    model: 5
-    train_envs_first_reset: 1005000..1005031
-    eval_callback_env: 900005
+    model: 6
+    train_envs_first_reset: 1006000..1006031
+    eval_callback_env: 900006
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 2 --out runs/RX_s2 --no-progress-bar
-wall_clock_s: 240.5
+command: python -m train ppo --seed 2 --out /work/main/runs/K3_s2 --no-progress-bar
+wall_clock_s: 61.5
 candidates:
 - folder: candidates/c0
-  seed: 4
-  wall_clock_s: 225.2
-  nominal_rms: 0.027419692043183872
+  seed: 6
+  wall_clock_s: 147.4
+  nominal_rms: 0.029836839008828477
   nominal_alpha_endings: 0
-  randomised_rms: 0.04645226310065302
-  randomised_alpha_endings: 2
+  nominal_near_misses: 0
+  nominal_pid_margin: -0.0017401071021226184
+  randomised_rms: 0.04913534210036666
+  randomised_alpha_endings: 1
+  randomised_near_misses: 3
+  randomised_pid_margin: -0.026241747761147967
 - folder: candidates/c1
-  seed: 5
-  wall_clock_s: 229.8
-  nominal_rms: 0.030388616572040675
+  seed: 7
+  wall_clock_s: 151.2
+  nominal_rms: 0.0293345859237767
   nominal_alpha_endings: 0
-  randomised_rms: 0.05029076851773379
-  randomised_alpha_endings: 0
-chosen: 1
+  nominal_near_misses: 0
+  nominal_pid_margin: -0.0025183072465565213
+  randomised_rms: 0.04905021815200808
+  randomised_alpha_endings: 4
+  randomised_near_misses: 14
+  randomised_pid_margin: -0.026239020807701366
+- folder: candidates/c2
+  seed: 8
+  wall_clock_s: 139.7
+  nominal_rms: 0.030713919451775103
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  nominal_pid_margin: -0.001063714072932584
+  randomised_rms: 0.05006481560704084
+  randomised_alpha_endings: 3
+  randomised_near_misses: 9
+  randomised_pid_margin: -0.025291002359124348
+chosen: 0
 selection:
   first_seed: 800000
   episodes:
     nominal: 100
     randomised: 1000
-  rule: fewest alpha-limit endings on the selection episodes (all scenarios), then
-    lowest nominal RMS depth error
+  rule: 'among the candidates that beat the tuned PID on every scenario''s selection
+    episodes (paired 95 % upper bound of the RMS difference below zero; all, if none
+    does): fewest near misses (|alpha| above 0.95 alpha_S, endings included), then
+    lowest nominal RMS depth error'

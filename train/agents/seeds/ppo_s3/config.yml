@@ -12,7 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  candidates: 2
+  candidates: 3
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -35,36 +35,58 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 6
-  - 7
+  - 9
+  - 10
+  - 11
   kept:
-    model: 6
-    train_envs_first_reset: 1006000..1006031
-    eval_callback_env: 900006
+    model: 9
+    train_envs_first_reset: 1009000..1009031
+    eval_callback_env: 900009
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 3 --out runs/RX_s3 --no-progress-bar
-wall_clock_s: 166.5
+command: python -m train ppo --seed 3 --out /work/main/runs/K3_s3 --no-progress-bar
+wall_clock_s: 61.9
 candidates:
 - folder: candidates/c0
-  seed: 6
-  wall_clock_s: 147.4
-  nominal_rms: 0.029836839008828477
+  seed: 9
+  wall_clock_s: 141.0
+  nominal_rms: 0.02922399827718898
   nominal_alpha_endings: 0
-  randomised_rms: 0.04913534210036666
-  randomised_alpha_endings: 1
+  nominal_near_misses: 0
+  nominal_pid_margin: -0.002549430194779906
+  randomised_rms: 0.047810919197892446
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  randomised_pid_margin: -0.027514138889007174
 - folder: candidates/c1
-  seed: 7
-  wall_clock_s: 151.2
-  nominal_rms: 0.0293345859237767
+  seed: 10
+  wall_clock_s: 217.2
+  nominal_rms: 0.028868511383117586
   nominal_alpha_endings: 0
-  randomised_rms: 0.04905021815200808
-  randomised_alpha_endings: 4
+  nominal_near_misses: 0
+  nominal_pid_margin: -0.002940111873167527
+  randomised_rms: 0.049771613340236796
+  randomised_alpha_endings: 5
+  randomised_near_misses: 19
+  randomised_pid_margin: -0.025661475499654147
+- folder: candidates/c2
+  seed: 11
+  wall_clock_s: 217.6
+  nominal_rms: 0.031332678800051895
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  nominal_pid_margin: -0.00010825519291504041
+  randomised_rms: 0.0496650531513682
+  randomised_alpha_endings: 1
+  randomised_near_misses: 8
+  randomised_pid_margin: -0.025711184367471978
 chosen: 0
 selection:
   first_seed: 800000
   episodes:
     nominal: 100
     randomised: 1000
-  rule: fewest alpha-limit endings on the selection episodes (all scenarios), then
-    lowest nominal RMS depth error
+  rule: 'among the candidates that beat the tuned PID on every scenario''s selection
+    episodes (paired 95 % upper bound of the RMS difference below zero; all, if none
+    does): fewest near misses (|alpha| above 0.95 alpha_S, endings included), then
+    lowest nominal RMS depth error'

@@ -12,7 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  candidates: 2
+  candidates: 3
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -35,36 +35,58 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 8
-  - 9
+  - 12
+  - 13
+  - 14
   kept:
-    model: 9
-    train_envs_first_reset: 1009000..1009031
-    eval_callback_env: 900009
+    model: 13
+    train_envs_first_reset: 1013000..1013031
+    eval_callback_env: 900013
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 4 --out runs/RX_s4 --no-progress-bar
-wall_clock_s: 153.4
+command: python -m train ppo --seed 4 --out /work/main/runs/K3_s4 --no-progress-bar
+wall_clock_s: 57.2
 candidates:
 - folder: candidates/c0
-  seed: 8
-  wall_clock_s: 139.7
-  nominal_rms: 0.030713919451775103
+  seed: 12
+  wall_clock_s: 201.6
+  nominal_rms: 0.032655176156642034
   nominal_alpha_endings: 0
-  randomised_rms: 0.05006481560704084
-  randomised_alpha_endings: 3
+  nominal_near_misses: 0
+  nominal_pid_margin: 0.0015472110864049096
+  randomised_rms: 0.049757289162464406
+  randomised_alpha_endings: 2
+  randomised_near_misses: 7
+  randomised_pid_margin: -0.02557501809445201
 - folder: candidates/c1
-  seed: 9
-  wall_clock_s: 141.0
-  nominal_rms: 0.02922399827718898
+  seed: 13
+  wall_clock_s: 199.7
+  nominal_rms: 0.027219339808475223
   nominal_alpha_endings: 0
-  randomised_rms: 0.047810919197892446
+  nominal_near_misses: 0
+  nominal_pid_margin: -0.004397763237858381
+  randomised_rms: 0.04594276083864794
   randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  randomised_pid_margin: -0.02939885212286199
+- folder: candidates/c2
+  seed: 14
+  wall_clock_s: 167.0
+  nominal_rms: 0.03166101550422728
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  nominal_pid_margin: 0.0002346887000069242
+  randomised_rms: 0.05059524275188852
+  randomised_alpha_endings: 10
+  randomised_near_misses: 26
+  randomised_pid_margin: -0.024731566129644268
 chosen: 1
 selection:
   first_seed: 800000
   episodes:
     nominal: 100
     randomised: 1000
-  rule: fewest alpha-limit endings on the selection episodes (all scenarios), then
-    lowest nominal RMS depth error
+  rule: 'among the candidates that beat the tuned PID on every scenario''s selection
+    episodes (paired 95 % upper bound of the RMS difference below zero; all, if none
+    does): fewest near misses (|alpha| above 0.95 alpha_S, endings included), then
+    lowest nominal RMS depth error'
