@@ -44,7 +44,7 @@ seeds:
     eval_callback_env: 900009
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 3 --out /work/main/runs/K3_s3 --no-progress-bar
+command: python -m train ppo --seed 3 --out runs/K3_s3 --no-progress-bar
 wall_clock_s: 61.9
 candidates:
 - folder: candidates/c0

@@ -44,7 +44,7 @@ seeds:
     eval_callback_env: 900002
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 0 --out /work/main/runs/K3_s0 --no-progress-bar
+command: python -m train ppo --seed 0 --out runs/K3_s0 --no-progress-bar
 wall_clock_s: 81.3
 candidates:
 - folder: candidates/c0

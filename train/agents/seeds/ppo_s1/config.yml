@@ -44,7 +44,7 @@ seeds:
     eval_callback_env: 900005
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 1 --out /work/main/runs/K3_s1 --no-progress-bar
+command: python -m train ppo --seed 1 --out runs/K3_s1 --no-progress-bar
 wall_clock_s: 81.4
 candidates:
 - folder: candidates/c0

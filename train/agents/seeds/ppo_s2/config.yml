@@ -44,7 +44,7 @@ seeds:
     eval_callback_env: 900006
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 2 --out /work/main/runs/K3_s2 --no-progress-bar
+command: python -m train ppo --seed 2 --out runs/K3_s2 --no-progress-bar
 wall_clock_s: 61.5
 candidates:
 - folder: candidates/c0

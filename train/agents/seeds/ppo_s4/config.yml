@@ -44,7 +44,7 @@ seeds:
     eval_callback_env: 900013
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 4 --out /work/main/runs/K3_s4 --no-progress-bar
+command: python -m train ppo --seed 4 --out runs/K3_s4 --no-progress-bar
 wall_clock_s: 57.2
 candidates:
 - folder: candidates/c0
