@@ -53,25 +53,48 @@ def candidate_seeds(seed: int, candidates: int) -> list[int]:
     return [candidates * seed + j for j in range(candidates)]
 
 
-def selection_metrics(algo: str, run_dir: str | Path) -> dict[str, float]:
-    """A run's mean RMS depth error (m), α-limit endings, near misses (`NEAR_MISS`) and paired
-    margin over `REFERENCE` (mean + 95 % half-width of run − reference, m) on each scenario's
-    selection episodes: ``{"nominal_rms": ..., "nominal_alpha_endings": ...,
-    "nominal_near_misses": ..., "nominal_pid_margin": ..., "randomised_rms": ...}``."""
-    from .benchmark import paired_difference, scenario_kwargs
+def selection_rms(policy: str) -> dict[str, np.ndarray]:
+    """Per-episode RMS depth error (m) of ``policy`` (a `train.load_policy` spec) on each
+    scenario's selection episodes."""
+    from .benchmark import scenario_kwargs
+    from .evaluation import evaluate
+
+    return {scenario: evaluate(policy, episodes, SELECTION_SEED,
+                               scenario_kwargs(scenario)).metrics["rms_depth_error"]
+            for scenario, episodes in SELECTION_EPISODES.items()}
+
+
+def selection_metrics(algo: str, run_dir: str | Path
+                      ) -> tuple[dict[str, float], dict[str, np.ndarray]]:
+    """A run's mean RMS depth error (m), α-limit endings and near misses (`NEAR_MISS`) on each
+    scenario's selection episodes (``{"nominal_rms": ..., "nominal_alpha_endings": ...,
+    "nominal_near_misses": ..., "randomised_rms": ...}``), and its per-episode RMS depth error
+    there (as `selection_rms`, for `with_margins`)."""
+    from .benchmark import scenario_kwargs
     from .evaluation import evaluate
 
     out: dict[str, float] = {}
+    rms: dict[str, np.ndarray] = {}
     for scenario, episodes in SELECTION_EPISODES.items():
-        kwargs = scenario_kwargs(scenario)
-        metrics = evaluate(f"{algo}={run_dir}", episodes, SELECTION_SEED, kwargs).metrics
-        reference = evaluate(REFERENCE, episodes, SELECTION_SEED, kwargs).metrics
-        out[f"{scenario}_rms"] = float(metrics["rms_depth_error"].mean())
+        metrics = evaluate(f"{algo}={run_dir}", episodes, SELECTION_SEED,
+                           scenario_kwargs(scenario)).metrics
+        rms[scenario] = metrics["rms_depth_error"]
+        out[f"{scenario}_rms"] = float(rms[scenario].mean())
         out[f"{scenario}_alpha_endings"] = int(metrics["alpha_limit_rate"].sum())
         out[f"{scenario}_near_misses"] = int(np.sum(
             (metrics["worst_alpha_ratio"] > NEAR_MISS) | (metrics["alpha_limit_rate"] > 0)))
-        mean, half = paired_difference(metrics["rms_depth_error"],
-                                       reference["rms_depth_error"])
+    return out, rms
+
+
+def with_margins(score: dict[str, Any], rms: dict[str, np.ndarray],
+                 reference: dict[str, np.ndarray]) -> dict[str, Any]:
+    """``score`` with ``{scenario}_pid_margin`` added per scenario: mean + 95 % half-width of the
+    per-episode RMS difference run − `REFERENCE` (m; ``reference`` is `selection_rms` of it)."""
+    from .benchmark import paired_difference
+
+    out = dict(score)
+    for scenario in SELECTION_EPISODES:
+        mean, half = paired_difference(rms[scenario], reference[scenario])
         out[f"{scenario}_{REFERENCE}_margin"] = mean + half
     return out
 
@@ -90,16 +113,17 @@ def choose(metrics: list[dict[str, float]]) -> int:
 
 
 def _train_and_score(algo: str, seed: int, run_dir: Path, train_kwargs: dict[str, Any]
-                     ) -> dict[str, Any]:
-    """One candidate: trained (unless its folder holds a finished run), then scored."""
+                     ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """One candidate: trained (unless its folder holds a finished run), then scored
+    (`selection_metrics`)."""
     from .training import finished_run, train
 
     config = finished_run(run_dir)
     if config is None:
         train(algo, seed=seed, out=run_dir, **train_kwargs)
         config = finished_run(run_dir)
-    return {"seed": seed, "wall_clock_s": config["wall_clock_s"],
-            **selection_metrics(algo, run_dir)}
+    metrics, rms = selection_metrics(algo, run_dir)
+    return {"seed": seed, "wall_clock_s": config["wall_clock_s"], **metrics}, rms
 
 
 def train_candidates(algo: str, seed: int, hyperparams: dict[str, Any], run_dir: Path,
@@ -123,11 +147,15 @@ def train_candidates(algo: str, seed: int, hyperparams: dict[str, Any], run_dir:
         conf.write_text(yaml.safe_dump({ENV_ID: single}, sort_keys=False), "utf-8")
         jobs.append((algo, s, folder, {**train_kwargs, "hyperparams_file": conf}))
     if callbacks:
-        scores = [_train_and_score(a, s, f, {**kw, "callbacks": callbacks})
-                  for a, s, f, kw in jobs]
+        results = [_train_and_score(a, s, f, {**kw, "callbacks": callbacks})
+                   for a, s, f, kw in jobs]
+        reference = selection_rms(REFERENCE)
     else:
         with ProcessPoolExecutor(k, mp_context=multiprocessing.get_context("spawn")) as pool:
-            scores = list(pool.map(_train_and_score, *zip(*jobs)))
+            futures = [pool.submit(_train_and_score, *job) for job in jobs]
+            reference = selection_rms(REFERENCE)  # once, here, while the candidates train
+            results = [future.result() for future in futures]
+    scores = [with_margins(score, rms, reference) for score, rms in results]
     chosen = choose(scores)
     for name in ("model.zip", "vecnormalize.pkl", "versions.json"):
         if (folders[chosen] / name).is_file():
