@@ -52,6 +52,8 @@ def load_model(algo: str, path: str | Path, **kwargs: Any) -> Any:
     SB3 warns on load that ``n_steps`` is ignored beside a given buffer class; rebuilt from
     ``n_steps``, it is the same buffer with the same arguments."""
     return algo_class(algo).load(path, custom_objects={"replay_buffer_class": None}, **kwargs)
+
+
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 
 DATACLASS_KWARGS: dict[str, type] = {

@@ -81,10 +81,11 @@ def previous_action_seen(model: Any) -> bool:
 def frames_seen(model: Any) -> int:
     """How many observations of the env an SB3 model's policy sees at once (``frame_stack``)."""
     size = int(np.prod(model.observation_space.shape)) - privileged_columns(model)
-    width = N_OBS + previous_action_seen(model)
+    previous = previous_action_seen(model)
+    width = N_OBS + previous
     if size % width:
-        raise ValueError(f"model observation size {size} is not a multiple of {width} (the "
-                         f"env's {N_OBS} observations{' and the previous action' * (width > N_OBS)})")
+        what = f"the env's {N_OBS} observations" + (" and the previous action" if previous else "")
+        raise ValueError(f"model observation size {size} is not a multiple of {width} ({what})")
     return size // width
 
 
@@ -159,10 +160,8 @@ class SB3Policy:
         action, _ = self.model.predict(seen if obs.ndim == 2 else seen[0],
                                        deterministic=deterministic)
         if self.previous_action:
-            from .previous_action import ACTION_BOUND
-            sent = np.clip(np.asarray(action, np.float32).reshape(len(rows), -1)[:, :1],
-                           -ACTION_BOUND, ACTION_BOUND)
-            stack = np.concatenate([stack, sent], axis=1)
+            from .previous_action import sent_actions
+            stack = np.concatenate([stack, sent_actions(action, len(rows))], axis=1)
         return action, stack
 
     def __repr__(self) -> str:

@@ -26,6 +26,13 @@ ACTION_BOUND = 1.0
 """The previous-action column's bounds in the observation space, ±this (the action space's)."""
 
 
+def sent_actions(actions: Any, n: int) -> np.ndarray:
+    """(n, 1) float32: the first action component of each of n envs, clipped to ±`ACTION_BOUND`
+    (the column `PreviousAction` appends, and `train.policies.SB3Policy` keeps at deployment)."""
+    first = np.asarray(actions, dtype=np.float32).reshape(n, -1)[:, :1]
+    return np.clip(first, -ACTION_BOUND, ACTION_BOUND)
+
+
 def with_previous_action(space: spaces.Box) -> spaces.Box:
     """``space`` (one observation) with the previous-action column appended."""
     low = np.append(space.low, -ACTION_BOUND).astype(np.float32)
@@ -49,8 +56,7 @@ class PreviousAction(VecEnvWrapper):
         return np.concatenate([obs, self._previous], axis=1)
 
     def step_async(self, actions: np.ndarray) -> None:
-        sent = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, -1)[:, :1]
-        self._sent = np.clip(sent, -ACTION_BOUND, ACTION_BOUND)
+        self._sent = sent_actions(actions, self.num_envs)
         self.venv.step_async(actions)
 
     def step_wait(self) -> Any:
