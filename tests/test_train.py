@@ -136,7 +136,7 @@ def test_shipped_hyperparams_parse(name):
     assert kwargs.get("control_period", 0.02) == (0.24 if period else 0.02)
     # the 240 ms recipes train on the paper_sampling scenario's nominal vehicle
     assert kwargs.get("domain_randomization", False) is (not period)
-    assert cfg.candidates == (3 if name == "ppo" else 1)
+    assert cfg.candidates == {"ppo": 3, "sac": 2}.get(name, 1)
 
 
 # --- policies -------------------------------------------------------------------------------------
@@ -302,7 +302,7 @@ def test_sac_keeps_the_replay_buffer_of_its_newest_checkpoint_only(tmp_path):
     """Every checkpoint keeps its model and statistics; only the newest keeps SAC's replay
     buffer, and resuming from an older one says that it starts with an empty buffer."""
     hyperparams = train.config.load_hyperparams("sac")
-    hyperparams.update(buffer_size=2000, learning_starts=64, batch_size=64)
+    hyperparams.update(buffer_size=2000, learning_starts=64, batch_size=64, candidates=1)
     conf = tmp_path / "sac.yml"
     conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
     out = train.train("sac", timesteps=768, n_envs=2, out=tmp_path / "sac", progress_bar=False,

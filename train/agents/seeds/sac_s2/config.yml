@@ -12,6 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
+  candidates: 2
   n_envs: 32
   n_timesteps: 1920000.0
   policy: MlpPolicy
@@ -21,6 +22,7 @@ hyperparams:
   batch_size: 512
   learning_starts: 10000
   gamma: 0.95
+  n_steps: 8
   tau: 0.02
   train_freq: 1
   gradient_steps: 1
@@ -30,16 +32,51 @@ hyperparams:
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
-      termination_weight: 0.02
       alpha_weight: 3.0
+      termination_weight: 0.02
     domain_randomization: true
-  n_steps: 8
 seeds:
-  model: 2
-  train_envs_first_reset: 1002000..1002031
-  eval_callback_env: 900002
+  candidates:
+  - 4
+  - 5
+  kept:
+    model: 4
+    train_envs_first_reset: 1004000..1004031
+    eval_callback_env: 900004
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 2 --conf-file runs/hp/SR.yml --out runs/SR_s2
-  --no-progress-bar
-wall_clock_s: 487.7
+command: python -m train sac --seed 2 --out runs/SK2_s2 --no-progress-bar
+wall_clock_s: 21.3
+candidates:
+- folder: candidates/c0
+  seed: 4
+  wall_clock_s: 496.0
+  nominal_rms: 0.027543164047542888
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  randomised_rms: 0.04705007543060661
+  randomised_alpha_endings: 3
+  randomised_near_misses: 7
+  nominal_pid_margin: -0.0039383988903189
+  randomised_pid_margin: -0.02824025545517704
+- folder: candidates/c1
+  seed: 5
+  wall_clock_s: 452.8
+  nominal_rms: 0.02795632589705079
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  randomised_rms: 0.04889162979854643
+  randomised_alpha_endings: 6
+  randomised_near_misses: 13
+  nominal_pid_margin: -0.0034581890862259504
+  randomised_pid_margin: -0.026325870197693016
+chosen: 0
+selection:
+  first_seed: 800000
+  episodes:
+    nominal: 100
+    randomised: 1000
+  rule: 'among the candidates that beat the tuned PID on every scenario''s selection
+    episodes (paired 95 % upper bound of the RMS difference below zero; all, if none
+    does): fewest near misses (|alpha| above 0.95 alpha_S, endings included), then
+    lowest nominal RMS depth error'
