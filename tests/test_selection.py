@@ -108,6 +108,30 @@ def test_a_candidate_is_the_run_of_its_seed(two_candidates, tmp_path):
         assert np.array_equal(a[name].numpy(), b[name].numpy()), name
 
 
+def test_a_sac_candidate_is_the_run_of_its_seed(tmp_path):
+    """SAC's candidates too: candidate 1 of training seed 1 (run seed 3) is bit for bit
+    ``train(seed=3)`` of the same configuration."""
+    from stable_baselines3 import SAC
+
+    hyperparams = train.config.load_hyperparams("sac")
+    assert hyperparams["candidates"] == 2
+    hyperparams.update(n_timesteps=256, n_envs=2, learning_starts=64, batch_size=64,
+                       buffer_size=2000)
+    conf = tmp_path / "sac.yml"
+    conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
+    run = train.train("sac", seed=1, out=tmp_path / "run", progress_bar=False, eval_every=10_000,
+                      checkpoint_every=10_000, hyperparams_file=conf)
+    config = yaml.safe_load((run / "config.yml").read_text())
+    assert config["seeds"]["candidates"] == [2, 3]
+    alone = train.train("sac", seed=3, out=tmp_path / "alone", progress_bar=False,
+                        eval_every=10_000, checkpoint_every=10_000,
+                        hyperparams_file=run / "candidates" / "c1" / "hyperparams.yml")
+    a = SAC.load(alone / "model.zip", device="cpu").policy.state_dict()
+    b = SAC.load(run / "candidates" / "c1" / "model.zip", device="cpu").policy.state_dict()
+    for name in a:
+        assert np.array_equal(a[name].numpy(), b[name].numpy()), name
+
+
 def test_a_rerun_trains_no_finished_candidate_again(two_candidates):
     folder, run = two_candidates
     model = run / "candidates" / "c0" / "model.zip"

@@ -3,8 +3,8 @@
 # --conf-file train/hyperparams/sac.yml` (delete the `candidates` line there: one run).
 SupercavDepth-v0:
   # Two candidates per training seed (run seeds 2S and 2S + 1), trained side by side, one per
-  # core (a SAC run keeps one core busy, so two take the wall-clock of one); the run keeps the
-  # one ppo.yml's rule keeps (train/selection.py): of those ahead of the PID on the selection
+  # core (a SAC run keeps one core busy, so two take the wall-clock of one); the run keeps one
+  # by ppo.yml's rule (train/selection.py): of those ahead of the PID on the selection
   # episodes, the fewest near misses of the α-limit. Single runs end from none to 36 of 5000
   # randomised validation episodes at the α-limit, and their near misses on the selection
   # episodes rank them in the same order.
@@ -12,8 +12,8 @@ SupercavDepth-v0:
   # 32 envs on the native vector env, one gradient step per 32 env steps: the budget is
   # gradient steps (a SAC step, three nets and three Adam steps, costs about 4 ms at a batch of
   # 256 and 7.5 ms at 1024 on one core, plus the env step and the replay sampling). 60 000
-  # steps of 512 over 1.92M env steps: about 480 s per candidate on this 2-core machine, the
-  # two at once. Seeds that beat the PID on the nominal vehicle (validation
+  # steps of 512 over 1.92M env steps: 430 to 520 s per candidate on this 2-core machine,
+  # the two at once. Seeds that beat the PID on the nominal vehicle (validation
   # episodes): 1 of 5 with 30 000 steps of 1024 (960k env steps), 4 of 7 with 50 000 of 1024,
   # 7 of 7 with these 60 000 of 512; 60 000 of 1024 (3 of 3) take 626 s, over the 10 minutes.
   # Every seed and every variant tried: docs/agents.md.
