@@ -93,26 +93,30 @@ def test_the_run_keeps_the_chosen_candidate(two_candidates):
     train.load_policy(f"ppo={run}").predict(np.zeros(7, np.float32))
 
 
-def test_a_candidate_is_the_run_of_its_seed(two_candidates, tmp_path):
-    """Candidate 1 of training seed 2, trained in its own process, is bit for bit the run
-    ``train(seed=5)`` of the same configuration makes here."""
-    from stable_baselines3 import PPO
+def assert_candidate_is_its_run(algo, run, seed, out, every):
+    """Candidate 1 of ``run``, trained in its own process, is bit for bit the run
+    ``train(seed=seed)`` of the same configuration makes here."""
+    import stable_baselines3
 
-    folder, run = two_candidates
-    alone = train.train("ppo", seed=5, out=tmp_path / "alone", progress_bar=False,
-                        eval_every=256, checkpoint_every=256,
+    alone = train.train(algo, seed=seed, out=out, progress_bar=False, eval_every=every,
+                        checkpoint_every=every,
                         hyperparams_file=run / "candidates" / "c1" / "hyperparams.yml")
-    a = PPO.load(alone / "model.zip", device="cpu").policy.state_dict()
-    b = PPO.load(run / "candidates" / "c1" / "model.zip", device="cpu").policy.state_dict()
+    load = getattr(stable_baselines3, algo.upper()).load
+    a = load(alone / "model.zip", device="cpu").policy.state_dict()
+    b = load(run / "candidates" / "c1" / "model.zip", device="cpu").policy.state_dict()
     for name in a:
         assert np.array_equal(a[name].numpy(), b[name].numpy()), name
+
+
+def test_a_candidate_is_the_run_of_its_seed(two_candidates, tmp_path):
+    """Candidate 1 of training seed 2 is run seed 5."""
+    _, run = two_candidates
+    assert_candidate_is_its_run("ppo", run, 5, tmp_path / "alone", 256)
 
 
 def test_a_sac_candidate_is_the_run_of_its_seed(tmp_path):
     """SAC's candidates too: candidate 1 of training seed 1 (run seed 3) is bit for bit
     ``train(seed=3)`` of the same configuration."""
-    from stable_baselines3 import SAC
-
     hyperparams = train.config.load_hyperparams("sac")
     assert hyperparams["candidates"] == 2
     hyperparams.update(n_timesteps=256, n_envs=2, learning_starts=64, batch_size=64,
@@ -123,13 +127,7 @@ def test_a_sac_candidate_is_the_run_of_its_seed(tmp_path):
                       checkpoint_every=10_000, hyperparams_file=conf)
     config = yaml.safe_load((run / "config.yml").read_text())
     assert config["seeds"]["candidates"] == [2, 3]
-    alone = train.train("sac", seed=3, out=tmp_path / "alone", progress_bar=False,
-                        eval_every=10_000, checkpoint_every=10_000,
-                        hyperparams_file=run / "candidates" / "c1" / "hyperparams.yml")
-    a = SAC.load(alone / "model.zip", device="cpu").policy.state_dict()
-    b = SAC.load(run / "candidates" / "c1" / "model.zip", device="cpu").policy.state_dict()
-    for name in a:
-        assert np.array_equal(a[name].numpy(), b[name].numpy()), name
+    assert_candidate_is_its_run("sac", run, 3, tmp_path / "alone", 10_000)
 
 
 def test_a_rerun_trains_no_finished_candidate_again(two_candidates):
