@@ -96,14 +96,13 @@ def test_the_run_keeps_the_chosen_candidate(two_candidates):
 def assert_candidate_is_its_run(algo, run, seed, out, every):
     """Candidate 1 of ``run``, trained in its own process, is bit for bit the run
     ``train(seed=seed)`` of the same configuration makes here."""
-    import stable_baselines3
+    from train.config import load_model
 
     alone = train.train(algo, seed=seed, out=out, progress_bar=False, eval_every=every,
                         checkpoint_every=every,
                         hyperparams_file=run / "candidates" / "c1" / "hyperparams.yml")
-    load = getattr(stable_baselines3, algo.upper()).load
-    a = load(alone / "model.zip", device="cpu").policy.state_dict()
-    b = load(run / "candidates" / "c1" / "model.zip", device="cpu").policy.state_dict()
+    a = load_model(algo, alone / "model.zip", device="cpu").policy.state_dict()
+    b = load_model(algo, run / "candidates" / "c1" / "model.zip", device="cpu").policy.state_dict()
     for name in a:
         assert np.array_equal(a[name].numpy(), b[name].numpy()), name
 
