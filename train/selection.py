@@ -53,15 +53,20 @@ def candidate_seeds(seed: int, candidates: int) -> list[int]:
     return [candidates * seed + j for j in range(candidates)]
 
 
-def selection_rms(policy: str) -> dict[str, np.ndarray]:
-    """Per-episode RMS depth error (m) of ``policy`` (a `train.load_policy` spec) on each
-    scenario's selection episodes."""
+def selection_episodes(policy: str) -> dict[str, dict[str, np.ndarray]]:
+    """Per-episode metrics (`train.evaluation.evaluate`'s) of ``policy`` (a `train.load_policy`
+    spec) on each scenario's selection episodes."""
     from .benchmark import scenario_kwargs
     from .evaluation import evaluate
 
-    return {scenario: evaluate(policy, episodes, SELECTION_SEED,
-                               scenario_kwargs(scenario)).metrics["rms_depth_error"]
+    return {scenario: evaluate(policy, episodes, SELECTION_SEED, scenario_kwargs(scenario)).metrics
             for scenario, episodes in SELECTION_EPISODES.items()}
+
+
+def selection_rms(policy: str) -> dict[str, np.ndarray]:
+    """Per-episode RMS depth error (m) of ``policy`` on each scenario's selection episodes."""
+    return {scenario: metrics["rms_depth_error"]
+            for scenario, metrics in selection_episodes(policy).items()}
 
 
 def selection_metrics(algo: str, run_dir: str | Path
@@ -70,14 +75,9 @@ def selection_metrics(algo: str, run_dir: str | Path
     scenario's selection episodes (``{"nominal_rms": ..., "nominal_alpha_endings": ...,
     "nominal_near_misses": ..., "randomised_rms": ...}``), and its per-episode RMS depth error
     there (as `selection_rms`, for `with_margins`)."""
-    from .benchmark import scenario_kwargs
-    from .evaluation import evaluate
-
     out: dict[str, float] = {}
     rms: dict[str, np.ndarray] = {}
-    for scenario, episodes in SELECTION_EPISODES.items():
-        metrics = evaluate(f"{algo}={run_dir}", episodes, SELECTION_SEED,
-                           scenario_kwargs(scenario)).metrics
+    for scenario, metrics in selection_episodes(f"{algo}={run_dir}").items():
         rms[scenario] = metrics["rms_depth_error"]
         out[f"{scenario}_rms"] = float(rms[scenario].mean())
         out[f"{scenario}_alpha_endings"] = int(metrics["alpha_limit_rate"].sum())
