@@ -403,11 +403,15 @@ def test_a_short_recipe_run_learns(tmp_path):
 def test_native_vector_env_trains(tmp_path):
     """--vec native: the env's numpy vector env through train.vecenv.GymnasiumVecEnvAdapter."""
     pytest.importorskip("train.vecenv")
-    out = train.train("ppo", timesteps=512, n_envs=2, vec="native", out=tmp_path / "nat",
-                      progress_bar=False, eval_every=10_000, checkpoint_every=10_000,
-                      candidates=1)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = train.train("ppo", timesteps=512, n_envs=2, vec="native", out=tmp_path / "nat",
+                          progress_bar=False, eval_every=10_000, checkpoint_every=10_000,
+                          candidates=1)
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["vec"] == "native" and config["total_timesteps"] == 512
+    # The EvalCallback's env is a Monitor under a VecMonitor on purpose: no warning about it.
+    assert not [w for w in caught if "VecMonitor" in str(w.message)]
     with pytest.raises(ValueError, match="vec must be one of"):
         train.train("ppo", timesteps=512, vec="subproc", out=tmp_path / "bad")
 

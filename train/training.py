@@ -359,9 +359,13 @@ def train(
     eval_env = make_vec_env(1, env_spec, EVAL_SEED_BASE + seed, "dummy")
     if vec_used == "native":
         # The EvalCallback syncs the VecNormalize statistics through the wrappers of both envs
-        # in step, so the eval env needs the training env's VecMonitor layer too.
+        # in step, so the eval env needs the training env's VecMonitor layer too. SB3 warns that
+        # the VecMonitor's episode statistics then replace the Monitor's: the same numbers here.
         from stable_baselines3.common.vec_env import VecMonitor
-        eval_env = VecMonitor(eval_env)
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="The environment is already wrapped with a "
+                                    "`Monitor` wrapper", category=UserWarning)
+            eval_env = VecMonitor(eval_env)
     policy = cfg.policy
     if cfg.privileged_critic:
         from .privileged import PrivilegedObservation, policy_class

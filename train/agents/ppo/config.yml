@@ -1,6 +1,6 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 3
+seed: 1
 n_envs: 32
 nominal_envs: 0
 vec: native
@@ -35,52 +35,52 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 9
-  - 10
-  - 11
+  - 3
+  - 4
+  - 5
   kept:
-    model: 9
-    train_envs_first_reset: 1009000..1009031
-    eval_callback_env: 900009
+    model: 5
+    train_envs_first_reset: 1005000..1005031
+    eval_callback_env: 900005
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 3 --out runs/K3_s3 --no-progress-bar
-wall_clock_s: 61.9
+command: python -m train ppo --seed 1 --out runs/K3_s1 --no-progress-bar
+wall_clock_s: 81.4
 candidates:
 - folder: candidates/c0
-  seed: 9
-  wall_clock_s: 141.0
-  nominal_rms: 0.02922399827718898
+  seed: 3
+  wall_clock_s: 140.6
+  nominal_rms: 0.028053366709749627
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.002549430194779906
-  randomised_rms: 0.047810919197892446
-  randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  randomised_pid_margin: -0.027514138889007174
+  nominal_pid_margin: -0.0034510214481582695
+  randomised_rms: 0.04637268437809148
+  randomised_alpha_endings: 2
+  randomised_near_misses: 12
+  randomised_pid_margin: -0.0289681331321157
 - folder: candidates/c1
-  seed: 10
-  wall_clock_s: 217.2
-  nominal_rms: 0.028868511383117586
+  seed: 4
+  wall_clock_s: 225.2
+  nominal_rms: 0.027419692043183872
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.002940111873167527
-  randomised_rms: 0.049771613340236796
-  randomised_alpha_endings: 5
-  randomised_near_misses: 19
-  randomised_pid_margin: -0.025661475499654147
+  nominal_pid_margin: -0.004216625555377053
+  randomised_rms: 0.04645226310065302
+  randomised_alpha_endings: 2
+  randomised_near_misses: 2
+  randomised_pid_margin: -0.028921761056436276
 - folder: candidates/c2
-  seed: 11
-  wall_clock_s: 217.6
-  nominal_rms: 0.031332678800051895
+  seed: 5
+  wall_clock_s: 229.8
+  nominal_rms: 0.030388616572040675
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.00010825519291504041
-  randomised_rms: 0.0496650531513682
-  randomised_alpha_endings: 1
-  randomised_near_misses: 8
-  randomised_pid_margin: -0.025711184367471978
-chosen: 0
+  nominal_pid_margin: -0.0014505270298446852
+  randomised_rms: 0.05029076851773379
+  randomised_alpha_endings: 0
+  randomised_near_misses: 0
+  randomised_pid_margin: -0.025010992607381488
+chosen: 2
 selection:
   first_seed: 800000
   episodes:
