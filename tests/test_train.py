@@ -410,7 +410,7 @@ def test_native_vector_env_trains(tmp_path):
                           candidates=1)
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["vec"] == "native" and config["total_timesteps"] == 512
-    # The EvalCallback's env is a Monitor under a VecMonitor on purpose: no warning about it.
+    # The EvalCallback's env is the training env's kind: no Monitor under a VecMonitor to warn of.
     assert not [w for w in caught if "VecMonitor" in str(w.message)]
     with pytest.raises(ValueError, match="vec must be one of"):
         train.train("ppo", timesteps=512, vec="subproc", out=tmp_path / "bad")

@@ -147,8 +147,9 @@ def concat_vec_env(parts: list[Any]) -> Any:
 
 def make_vec_env(n_envs: int, env_kwargs: dict[str, Any], seed: int, vec: str = "native",
                  nominal_envs: int = 0) -> Any:
-    """The training VecEnv: ``n_envs`` monitored envs, reset first with seeds seed .. seed+n−1
-    (both kinds give env i the random stream of a single env reset with seed + i).
+    """A VecEnv of ``n_envs`` monitored envs (the training env, and the EvalCallback's with one),
+    reset first with seeds seed .. seed+n−1 (both kinds give env i the random stream of a single
+    env reset with seed + i).
 
     ``nominal_envs`` > 0: the first ``nominal_envs`` envs run ``env_kwargs`` without
     ``domain_randomization`` (the nominal vehicle, the env's one-call batch step), the others
@@ -356,16 +357,9 @@ def train(
     if cfg.nominal_envs:
         vec_used = "native"
     venv = make_vec_env(n_envs, env_spec, train_seed, vec_used, cfg.nominal_envs)
-    eval_env = make_vec_env(1, env_spec, EVAL_SEED_BASE + seed, "dummy")
-    if vec_used == "native":
-        # The EvalCallback syncs the VecNormalize statistics through the wrappers of both envs
-        # in step, so the eval env needs the training env's VecMonitor layer too. SB3 warns that
-        # the VecMonitor's episode statistics then replace the Monitor's: the same numbers here.
-        from stable_baselines3.common.vec_env import VecMonitor
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="The environment is already wrapped with a "
-                                    "`Monitor` wrapper", category=UserWarning)
-            eval_env = VecMonitor(eval_env)
+    # The same kind of VecEnv as the training env's: the EvalCallback syncs the VecNormalize
+    # statistics through the wrappers of both envs, layer by layer.
+    eval_env = make_vec_env(1, env_spec, EVAL_SEED_BASE + seed, vec_used)
     policy = cfg.policy
     if cfg.privileged_critic:
         from .privileged import PrivilegedObservation, policy_class
