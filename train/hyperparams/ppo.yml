@@ -4,12 +4,12 @@
 # takes reward_weights as a dict of RewardWeights fields).
 SupercavDepth-v0:
   # Three candidates per training seed (run seeds 3S, 3S + 1 and 3S + 2), trained all at once
-  # on the cores; the run keeps the one with the fewest near misses (|α| above 0.95 α_S, the
-  # α-limit endings among them), then the lowest nominal RMS, on selection episodes no
-  # validation or benchmark run uses (train/selection.py). Every single run of this recipe
-  # tried beat the PID, but they end from none to 58 of 5000 randomised validation episodes at
-  # the α-limit; the choice keeps one that ends few. rl-zoo3 does not know this key (delete it
-  # there: one run).
+  # on the cores; of those ahead of the PID on selection episodes no validation or benchmark
+  # run uses, the run keeps the one with the fewest near misses (|α| above 0.95 α_S, the
+  # α-limit endings among them), then the lowest nominal RMS (train/selection.py). Single runs
+  # of this recipe end from none to 80 of 5000 randomised validation episodes, and 5 of the 45
+  # measured are behind the PID on the nominal vehicle; the choice keeps one ahead of the PID
+  # that ends few (docs/agents.md). rl-zoo3 does not know this key (delete it there: one run).
   candidates: 3
   # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
   # randomised vehicles in one compiled step). 2M steps, about 2.5 minutes of CPU per

@@ -7,7 +7,7 @@ SupercavDepth-v0:
   # by ppo.yml's rule (train/selection.py): of those ahead of the PID on the selection
   # episodes, the fewest near misses of the α-limit. Single runs end from none to 36 of 5000
   # randomised validation episodes at the α-limit, and their near misses on the selection
-  # episodes rank them in the same order.
+  # episodes rank them in much the same order (docs/agents.md).
   candidates: 2
   # 32 envs on the native vector env, one gradient step per 32 env steps: the budget is
   # gradient steps (a SAC step, three nets and three Adam steps, costs about 4 ms at a batch of
