@@ -34,7 +34,7 @@ def test_rl_zoo3_train_ppo(tmp_path: Path) -> None:
         "--gym-packages", "supercav_env", "--conf-file", str(conf),
         "-n", "256", "--seed", "0", "--device", "cpu", "--num-threads", "1",
         "--eval-freq", "-1", "--log-folder", str(tmp_path), "--verbose", "0",
-        # The file's recipe (32 envs x 64 steps, 10 epochs) shrunk to 2 x 128, one epoch:
+        # The file's recipe (32 envs x 128 steps, 10 epochs) shrunk to 2 x 128, one epoch:
         # the env_kwargs (domain randomisation, the alpha margin) and the rest stay as written.
         "--hyperparams", "n_envs:2", "n_steps:128", "batch_size:64", "n_epochs:1",
     ]
