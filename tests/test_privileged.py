@@ -106,7 +106,10 @@ def test_the_policy_cannot_read_the_privileged_columns(tmp_path):
     expected, _ = model.predict(zeros, deterministic=True)
     np.testing.assert_array_equal(model.predict(noise, deterministic=True)[0], expected)
     np.testing.assert_array_equal(policy.predict(obs)[0], expected)
-    np.testing.assert_array_equal(policy.predict(obs[0])[0], expected[0])
+    # one observation against the model on one: a batch of one takes other BLAS kernels than
+    # a batch of six, whose last bits differ on some CPUs
+    np.testing.assert_array_equal(policy.predict(obs[0])[0],
+                                  model.predict(zeros[0], deterministic=True)[0])
     with torch.no_grad():
         values = model.policy.predict_values(torch.as_tensor(np.concatenate([zeros, noise])))
     assert not torch.equal(values[:6], values[6:])
