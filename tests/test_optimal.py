@@ -114,7 +114,8 @@ def test_lqi_gain_matches_dlqr(env):
     Q, R = lq_weights(lqi.depth_scale, lqi.alpha_scale, lqi.integral_scale)
     K, S, E = control.dlqr(A, B, Q, R)
     np.testing.assert_allclose(lqi.K, K, rtol=1e-9, atol=1e-12)
-    # S spans five decades; its entries agree to 1e-9 on some CPUs' LAPACK kernels, not all
+    # S spans five decades (|S| from 1.35 to 2.3e5); built by the two routes, its smallest
+    # entries have differed by 1.0e-9 relative on one machine of this kind and not on another
     np.testing.assert_allclose(lqi.S, S, rtol=1e-8)
     assert np.max(np.abs(E)) < 1.0
     # signs: too deep (δy < 0) → nose-up (positive action), like the PID

@@ -106,8 +106,8 @@ def test_the_policy_cannot_read_the_privileged_columns(tmp_path):
     expected, _ = model.predict(zeros, deterministic=True)
     np.testing.assert_array_equal(model.predict(noise, deterministic=True)[0], expected)
     np.testing.assert_array_equal(policy.predict(obs)[0], expected)
-    # one observation against the model on one: a batch of one takes other BLAS kernels than
-    # a batch of six, whose last bits differ on some CPUs
+    # one observation against the model on one: on some machines of this kind the model's
+    # action for one observation differs in its last bit from the same row of a batch of six
     np.testing.assert_array_equal(policy.predict(obs[0])[0],
                                   model.predict(zeros[0], deterministic=True)[0])
     with torch.no_grad():
