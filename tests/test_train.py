@@ -136,7 +136,7 @@ def test_shipped_hyperparams_parse(name):
     assert kwargs.get("control_period", 0.02) == (0.24 if period else 0.02)
     # the 240 ms recipes train on the paper_sampling scenario's nominal vehicle
     assert kwargs.get("domain_randomization", False) is (not period)
-    assert cfg.candidates == {"ppo": 3, "sac": 2}.get(name, 1)
+    assert cfg.candidates == {"ppo": 2, "sac": 2}.get(name, 1)
 
 
 # --- policies -------------------------------------------------------------------------------------

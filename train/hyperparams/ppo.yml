@@ -3,16 +3,18 @@
 # --conf-file train/hyperparams/ppo.yml` (rl-zoo3 passes env_kwargs to gym.make as given; the env
 # takes reward_weights as a dict of RewardWeights fields).
 SupercavDepth-v0:
-  # Three candidates per training seed (run seeds 3S, 3S + 1 and 3S + 2), trained all at once
-  # on the cores; of those ahead of the PID on selection episodes no validation or benchmark
-  # run uses, the run keeps the one with the fewest near misses (|α| above 0.95 α_S, the
-  # α-limit endings among them), then the lowest nominal RMS (train/selection.py). Single runs
-  # of this recipe end from none to 80 of 5000 randomised validation episodes, and 5 of the 45
-  # measured are behind the PID on the nominal vehicle; the choice keeps one ahead of the PID
-  # that ends few (docs/agents.md). rl-zoo3 does not know this key (delete it there: one run).
-  candidates: 3
+  # Two candidates per training seed (run seeds 2S and 2S + 1), trained side by side, one per
+  # core (a run keeps one core busy, so two take the wall-clock of one); of those ahead of the
+  # PID on selection episodes no validation or benchmark run uses, the run keeps the one with
+  # the fewest near misses (|α| above 0.95 α_S, the α-limit endings among them), then the
+  # lowest nominal RMS (train/selection.py). Single runs of this recipe end from none to 80 of
+  # 5000 randomised validation episodes, and about one in seven is behind the PID on the
+  # nominal vehicle; the choice keeps one ahead of the PID that ends few. A third candidate
+  # ends a little fewer but takes half as long again, over 5 minutes on a slow day
+  # (docs/agents.md). rl-zoo3 does not know this key (delete it there: one run).
+  candidates: 2
   # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
-  # randomised vehicles in one compiled step). 2M steps, about 2.5 minutes of CPU per
+  # randomised vehicles in one compiled step). 2M steps, 3¼ to 4½ minutes of CPU per
   # candidate. Every seed tried and every recipe before this one: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 2e6

@@ -1,6 +1,6 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 1
+seed: 2
 n_envs: 32
 nominal_envs: 0
 vec: native
@@ -12,7 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  candidates: 3
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -35,52 +35,40 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 3
   - 4
   - 5
   kept:
-    model: 5
-    train_envs_first_reset: 1005000..1005031
-    eval_callback_env: 900005
+    model: 4
+    train_envs_first_reset: 1004000..1004031
+    eval_callback_env: 900004
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 1 --out runs/K3_s1 --no-progress-bar
-wall_clock_s: 81.4
+command: python -m train ppo --seed 2 --out runs/ppo_s2 --no-progress-bar
+wall_clock_s: 221.7
 candidates:
 - folder: candidates/c0
-  seed: 3
-  wall_clock_s: 140.6
-  nominal_rms: 0.028053366709749627
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  nominal_pid_margin: -0.0034510214481582695
-  randomised_rms: 0.04637268437809148
-  randomised_alpha_endings: 2
-  randomised_near_misses: 12
-  randomised_pid_margin: -0.0289681331321157
-- folder: candidates/c1
   seed: 4
-  wall_clock_s: 225.2
-  nominal_rms: 0.027419692043183872
+  wall_clock_s: 197.2
+  nominal_rms: 0.028277462283083213
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.004216625555377053
-  randomised_rms: 0.04645226310065302
-  randomised_alpha_endings: 2
-  randomised_near_misses: 2
-  randomised_pid_margin: -0.028921761056436276
-- folder: candidates/c2
-  seed: 5
-  wall_clock_s: 229.8
-  nominal_rms: 0.030388616572040675
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  nominal_pid_margin: -0.0014505270298446852
-  randomised_rms: 0.05029076851773379
+  randomised_rms: 0.047204988405820734
   randomised_alpha_endings: 0
-  randomised_near_misses: 0
-  randomised_pid_margin: -0.025010992607381488
-chosen: 2
+  randomised_near_misses: 4
+  nominal_pid_margin: -0.003485007472212154
+  randomised_pid_margin: -0.028137214449736197
+- folder: candidates/c1
+  seed: 5
+  wall_clock_s: 205.0
+  nominal_rms: 0.03415185102853068
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  randomised_rms: 0.052491515457876094
+  randomised_alpha_endings: 3
+  randomised_near_misses: 12
+  nominal_pid_margin: 0.00290916110584972
+  randomised_pid_margin: -0.022741407089852447
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

@@ -12,7 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  candidates: 3
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -37,50 +37,38 @@ seeds:
   candidates:
   - 0
   - 1
-  - 2
   kept:
-    model: 2
-    train_envs_first_reset: 1002000..1002031
-    eval_callback_env: 900002
+    model: 0
+    train_envs_first_reset: 1000000..1000031
+    eval_callback_env: 900000
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 0 --out runs/K3_s0 --no-progress-bar
-wall_clock_s: 81.3
+command: python -m train ppo --seed 0 --out runs/ppo_s0 --no-progress-bar
+wall_clock_s: 320.7
 candidates:
 - folder: candidates/c0
   seed: 0
-  wall_clock_s: 155.4
-  nominal_rms: 0.029608978185612936
+  wall_clock_s: 300.7
+  nominal_rms: 0.027884313582005032
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.002191319300706136
-  randomised_rms: 0.049360201889953194
+  randomised_rms: 0.0466504258078208
   randomised_alpha_endings: 1
-  randomised_near_misses: 4
-  randomised_pid_margin: -0.02599244883624186
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.003790842074253458
+  randomised_pid_margin: -0.028708979644532496
 - folder: candidates/c1
   seed: 1
-  wall_clock_s: 153.5
-  nominal_rms: 0.02822367008127535
+  wall_clock_s: 297.2
+  nominal_rms: 0.03238585231120854
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.0036110933835557294
-  randomised_rms: 0.04719447244314457
-  randomised_alpha_endings: 3
-  randomised_near_misses: 11
-  randomised_pid_margin: -0.028155844729015906
-- folder: candidates/c2
-  seed: 2
-  wall_clock_s: 138.6
-  nominal_rms: 0.02966140378547537
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  nominal_pid_margin: -0.0020658976564679058
-  randomised_rms: 0.04866405760022734
-  randomised_alpha_endings: 0
+  randomised_rms: 0.052541431307950574
+  randomised_alpha_endings: 2
   randomised_near_misses: 3
-  randomised_pid_margin: -0.026679535558521202
-chosen: 2
+  nominal_pid_margin: 0.000622728633317233
+  randomised_pid_margin: -0.0228192364539153
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

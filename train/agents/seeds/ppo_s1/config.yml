@@ -12,7 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  candidates: 3
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -35,52 +35,40 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
+  - 2
   - 3
-  - 4
-  - 5
   kept:
-    model: 5
-    train_envs_first_reset: 1005000..1005031
-    eval_callback_env: 900005
+    model: 2
+    train_envs_first_reset: 1002000..1002031
+    eval_callback_env: 900002
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 1 --out runs/K3_s1 --no-progress-bar
-wall_clock_s: 81.4
+command: python -m train ppo --seed 1 --out runs/ppo_s1 --no-progress-bar
+wall_clock_s: 239.0
 candidates:
 - folder: candidates/c0
-  seed: 3
-  wall_clock_s: 140.6
-  nominal_rms: 0.028053366709749627
+  seed: 2
+  wall_clock_s: 215.0
+  nominal_rms: 0.03018048209106239
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.0034510214481582695
-  randomised_rms: 0.04637268437809148
-  randomised_alpha_endings: 2
-  randomised_near_misses: 12
-  randomised_pid_margin: -0.0289681331321157
-- folder: candidates/c1
-  seed: 4
-  wall_clock_s: 225.2
-  nominal_rms: 0.027419692043183872
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  nominal_pid_margin: -0.004216625555377053
-  randomised_rms: 0.04645226310065302
+  randomised_rms: 0.050197453596271445
   randomised_alpha_endings: 2
   randomised_near_misses: 2
-  randomised_pid_margin: -0.028921761056436276
-- folder: candidates/c2
-  seed: 5
-  wall_clock_s: 229.8
-  nominal_rms: 0.030388616572040675
+  nominal_pid_margin: -0.001556504102048851
+  randomised_pid_margin: -0.025184583061833354
+- folder: candidates/c1
+  seed: 3
+  wall_clock_s: 221.4
+  nominal_rms: 0.030823742218309434
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.0014505270298446852
-  randomised_rms: 0.05029076851773379
-  randomised_alpha_endings: 0
-  randomised_near_misses: 0
-  randomised_pid_margin: -0.025010992607381488
-chosen: 2
+  randomised_rms: 0.04958144603043879
+  randomised_alpha_endings: 1
+  randomised_near_misses: 5
+  nominal_pid_margin: -0.0008315775981493085
+  randomised_pid_margin: -0.025782090123714706
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

@@ -12,7 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  candidates: 3
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -35,51 +35,39 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 6
-  - 7
-  - 8
+  - 4
+  - 5
   kept:
-    model: 6
-    train_envs_first_reset: 1006000..1006031
-    eval_callback_env: 900006
+    model: 4
+    train_envs_first_reset: 1004000..1004031
+    eval_callback_env: 900004
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 2 --out runs/K3_s2 --no-progress-bar
-wall_clock_s: 61.5
+command: python -m train ppo --seed 2 --out runs/ppo_s2 --no-progress-bar
+wall_clock_s: 221.7
 candidates:
 - folder: candidates/c0
-  seed: 6
-  wall_clock_s: 147.4
-  nominal_rms: 0.029836839008828477
+  seed: 4
+  wall_clock_s: 197.2
+  nominal_rms: 0.028277462283083213
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.0017401071021226184
-  randomised_rms: 0.04913534210036666
-  randomised_alpha_endings: 1
-  randomised_near_misses: 3
-  randomised_pid_margin: -0.026241747761147967
+  randomised_rms: 0.047204988405820734
+  randomised_alpha_endings: 0
+  randomised_near_misses: 4
+  nominal_pid_margin: -0.003485007472212154
+  randomised_pid_margin: -0.028137214449736197
 - folder: candidates/c1
-  seed: 7
-  wall_clock_s: 151.2
-  nominal_rms: 0.0293345859237767
+  seed: 5
+  wall_clock_s: 205.0
+  nominal_rms: 0.03415185102853068
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.0025183072465565213
-  randomised_rms: 0.04905021815200808
-  randomised_alpha_endings: 4
-  randomised_near_misses: 14
-  randomised_pid_margin: -0.026239020807701366
-- folder: candidates/c2
-  seed: 8
-  wall_clock_s: 139.7
-  nominal_rms: 0.030713919451775103
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  nominal_pid_margin: -0.001063714072932584
-  randomised_rms: 0.05006481560704084
+  randomised_rms: 0.052491515457876094
   randomised_alpha_endings: 3
-  randomised_near_misses: 9
-  randomised_pid_margin: -0.025291002359124348
+  randomised_near_misses: 12
+  nominal_pid_margin: 0.00290916110584972
+  randomised_pid_margin: -0.022741407089852447
 chosen: 0
 selection:
   first_seed: 800000

@@ -12,7 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  candidates: 3
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -35,52 +35,40 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 9
-  - 10
-  - 11
+  - 6
+  - 7
   kept:
-    model: 9
-    train_envs_first_reset: 1009000..1009031
-    eval_callback_env: 900009
+    model: 7
+    train_envs_first_reset: 1007000..1007031
+    eval_callback_env: 900007
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 3 --out runs/K3_s3 --no-progress-bar
-wall_clock_s: 61.9
+command: python -m train ppo --seed 3 --out runs/ppo_s3 --no-progress-bar
+wall_clock_s: 230.1
 candidates:
 - folder: candidates/c0
-  seed: 9
-  wall_clock_s: 141.0
-  nominal_rms: 0.02922399827718898
+  seed: 6
+  wall_clock_s: 209.6
+  nominal_rms: 0.032342811501894844
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.002549430194779906
-  randomised_rms: 0.047810919197892446
+  randomised_rms: 0.05240134760988191
   randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  randomised_pid_margin: -0.027514138889007174
+  randomised_near_misses: 1
+  nominal_pid_margin: 0.0006923786955321037
+  randomised_pid_margin: -0.022938048969878742
 - folder: candidates/c1
-  seed: 10
-  wall_clock_s: 217.2
-  nominal_rms: 0.028868511383117586
+  seed: 7
+  wall_clock_s: 212.0
+  nominal_rms: 0.029522457558677564
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.002940111873167527
-  randomised_rms: 0.049771613340236796
-  randomised_alpha_endings: 5
-  randomised_near_misses: 19
-  randomised_pid_margin: -0.025661475499654147
-- folder: candidates/c2
-  seed: 11
-  wall_clock_s: 217.6
-  nominal_rms: 0.031332678800051895
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  nominal_pid_margin: -0.00010825519291504041
-  randomised_rms: 0.0496650531513682
-  randomised_alpha_endings: 1
-  randomised_near_misses: 8
-  randomised_pid_margin: -0.025711184367471978
-chosen: 0
+  randomised_rms: 0.04930402251548086
+  randomised_alpha_endings: 2
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.002323978558325475
+  randomised_pid_margin: -0.02605705018769061
+chosen: 1
 selection:
   first_seed: 800000
   episodes:

@@ -12,7 +12,7 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  candidates: 3
+  candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -35,51 +35,39 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 12
-  - 13
-  - 14
+  - 8
+  - 9
   kept:
-    model: 13
-    train_envs_first_reset: 1013000..1013031
-    eval_callback_env: 900013
+    model: 9
+    train_envs_first_reset: 1009000..1009031
+    eval_callback_env: 900009
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 4 --out runs/K3_s4 --no-progress-bar
-wall_clock_s: 57.2
+command: python -m train ppo --seed 4 --out runs/ppo_s4 --no-progress-bar
+wall_clock_s: 263.3
 candidates:
 - folder: candidates/c0
-  seed: 12
-  wall_clock_s: 201.6
-  nominal_rms: 0.032655176156642034
+  seed: 8
+  wall_clock_s: 245.6
+  nominal_rms: 0.031412108048728314
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: 0.0015472110864049096
-  randomised_rms: 0.049757289162464406
-  randomised_alpha_endings: 2
-  randomised_near_misses: 7
-  randomised_pid_margin: -0.02557501809445201
+  randomised_rms: 0.05457229026862353
+  randomised_alpha_endings: 14
+  randomised_near_misses: 36
+  nominal_pid_margin: -0.0003586226441242062
+  randomised_pid_margin: -0.0210058063699066
 - folder: candidates/c1
-  seed: 13
-  wall_clock_s: 199.7
-  nominal_rms: 0.027219339808475223
+  seed: 9
+  wall_clock_s: 245.7
+  nominal_rms: 0.030322857404728246
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  nominal_pid_margin: -0.004397763237858381
-  randomised_rms: 0.04594276083864794
-  randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  randomised_pid_margin: -0.02939885212286199
-- folder: candidates/c2
-  seed: 14
-  wall_clock_s: 167.0
-  nominal_rms: 0.03166101550422728
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  nominal_pid_margin: 0.0002346887000069242
-  randomised_rms: 0.05059524275188852
+  randomised_rms: 0.05036892180585003
   randomised_alpha_endings: 10
-  randomised_near_misses: 26
-  randomised_pid_margin: -0.024731566129644268
+  randomised_near_misses: 20
+  nominal_pid_margin: -0.0012524255001519044
+  randomised_pid_margin: -0.02502085802930159
 chosen: 1
 selection:
   first_seed: 800000
