@@ -8,13 +8,14 @@ SupercavDepth-v0:
   # PID on selection episodes no validation or benchmark run uses, the run keeps the one with
   # the fewest near misses (|α| above 0.95 α_S, the α-limit endings among them), then the
   # lowest nominal RMS (train/selection.py). Single runs of this recipe end from none to 80 of
-  # 5000 randomised validation episodes, and about one in seven is behind the PID on the
-  # nominal vehicle; the choice keeps one ahead of the PID that ends few. A third candidate
+  # 5000 randomised validation episodes, and some are behind the PID on the nominal vehicle
+  # (5 of 45 on the validation episodes, 5 of 21 on the selection episodes of another day's
+  # bits); the choice keeps one ahead of the PID that ends few. A third candidate
   # ends a little fewer but takes half as long again, over 5 minutes on a slow day
   # (docs/agents.md). rl-zoo3 does not know this key (delete it there: one run).
   candidates: 2
   # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
-  # randomised vehicles in one compiled step). 2M steps, 3¼ to 4½ minutes of CPU per
+  # randomised vehicles in one compiled step). 2M steps, 3¼ to 4¾ minutes of CPU per
   # candidate. Every seed tried and every recipe before this one: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 2e6
