@@ -11,7 +11,8 @@ SupercavDepth-v0:
   # 5000 randomised validation episodes, and some are behind the PID on the nominal vehicle
   # (5 of 45 on validation episodes, 5 of 21 on selection episodes); the choice keeps one ahead
   # of the PID that ends few. A third candidate ends a little fewer but takes half as long
-  # again, over 5 minutes on a slow day (docs/agents.md). rl-zoo3 does not know this key (delete it there: one run).
+  # again, over 5 minutes on a slow day (docs/agents.md). rl-zoo3 does not know this key
+  # (delete it there: one run).
   candidates: 2
   # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
   # randomised vehicles in one compiled step). 2M steps, 3¼ to 4¾ minutes of CPU per
