@@ -1,6 +1,6 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 2
+seed: 36
 n_envs: 32
 nominal_envs: 0
 vec: native
@@ -35,40 +35,40 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 4
-  - 5
+  - 72
+  - 73
   kept:
-    model: 4
-    train_envs_first_reset: 1004000..1004031
-    eval_callback_env: 900004
+    model: 73
+    train_envs_first_reset: 1073000..1073031
+    eval_callback_env: 900073
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 2 --out runs/ppo_s2 --no-progress-bar
-wall_clock_s: 221.7
+command: python -m train ppo --seed 36 --out runs/ppo_s36 --no-progress-bar
+wall_clock_s: 259.2
 candidates:
 - folder: candidates/c0
-  seed: 4
-  wall_clock_s: 197.2
-  nominal_rms: 0.028277462283083213
+  seed: 72
+  wall_clock_s: 235.5
+  nominal_rms: 0.030664923208082825
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.047204988405820734
-  randomised_alpha_endings: 0
-  randomised_near_misses: 4
-  nominal_pid_margin: -0.003485007472212154
-  randomised_pid_margin: -0.028137214449736197
+  randomised_rms: 0.048087340801281575
+  randomised_alpha_endings: 2
+  randomised_near_misses: 5
+  nominal_pid_margin: -0.0005810422178429634
+  randomised_pid_margin: -0.027261228566753698
 - folder: candidates/c1
-  seed: 5
-  wall_clock_s: 205.0
-  nominal_rms: 0.03415185102853068
+  seed: 73
+  wall_clock_s: 241.0
+  nominal_rms: 0.028584682640687867
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.052491515457876094
-  randomised_alpha_endings: 3
-  randomised_near_misses: 12
-  nominal_pid_margin: 0.00290916110584972
-  randomised_pid_margin: -0.022741407089852447
-chosen: 0
+  randomised_rms: 0.04644991965969379
+  randomised_alpha_endings: 0
+  randomised_near_misses: 3
+  nominal_pid_margin: -0.0030891145044953496
+  randomised_pid_margin: -0.028894259192568328
+chosen: 1
 selection:
   first_seed: 800000
   episodes:
