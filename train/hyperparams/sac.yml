@@ -13,9 +13,10 @@ SupercavDepth-v0:
   # gradient steps (a SAC step, three nets and three Adam steps, costs about 4 ms at a batch of
   # 256 and 7.5 ms at 1024 on one core, plus the env step and the replay sampling). 60 000
   # steps of 512 over 1.92M env steps: 430 to 520 s per candidate on this 2-core machine,
-  # the two at once, and up to 960 s on a slow day (over the 10 minutes). Seeds that beat the PID on the nominal vehicle (validation
-  # episodes): 1 of 5 with 30 000 steps of 1024 (960k env steps), 4 of 7 with 50 000 of 1024,
-  # 7 of 7 with these 60 000 of 512; 60 000 of 1024 (3 of 3) take 626 s, over the 10 minutes.
+  # the two at once, and up to 960 s on a slow day (over the 10 minutes). Seeds that beat the
+  # PID on the nominal vehicle (validation episodes): 1 of 5 with 30 000 steps of 1024 (960k
+  # env steps), 4 of 7 with 50 000 of 1024, 7 of 7 with these 60 000 of 512; 60 000 of 1024
+  # (3 of 3) take 626 s, over the 10 minutes.
   # Every seed and every variant tried: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 1.92e6
