@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import filecmp
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -138,3 +142,38 @@ def test_a_rerun_trains_no_finished_candidate_again(two_candidates):
     assert model.stat().st_mtime_ns == before
     with pytest.raises(ValueError, match="resume one candidate's own folder"):
         train.train("ppo", resume=run, progress_bar=False)
+
+
+WORKER_OF_A_RUN = """
+import multiprocessing, os, time
+from concurrent.futures import ProcessPoolExecutor
+from train.selection import _exit_with_parent
+with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                         initializer=_exit_with_parent, initargs=(os.getpid(),)) as pool:
+    print(pool.submit(os.getpid).result(), flush=True)
+    pool.submit(time.sleep, 120)
+    time.sleep(120)
+"""
+
+
+def _running(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the parent-death signal is Linux's")
+def test_a_candidate_process_ends_with_its_run():
+    """A run killed with a plain kill takes its candidates' processes with it."""
+    run = subprocess.Popen([sys.executable, "-c", WORKER_OF_A_RUN], stdout=subprocess.PIPE, text=True)
+    worker = int(run.stdout.readline())
+    assert _running(worker)
+    run.kill()
+    run.wait()
+    deadline = time.monotonic() + 20
+    while _running(worker) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _running(worker)

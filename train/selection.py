@@ -23,7 +23,10 @@ an agent is judged on, and the same seed gives the same choice.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import shutil
+import signal
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -112,6 +115,20 @@ def choose(metrics: list[dict[str, float]]) -> int:
     return min(eligible, key=key)
 
 
+def _exit_with_parent(run_pid: int) -> None:
+    """Worker initializer: on Linux, the candidate's process is sent SIGTERM when the run that
+    started it (process ``run_pid``) ends, however it ends: a plain ``kill`` of the run reaches
+    the run alone, and its candidates would otherwise train on for minutes, their results lost."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    pr_set_pdeathsig = 1  # <linux/prctl.h>
+    ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
+    if os.getppid() != run_pid:  # the run ended before the call
+        os._exit(1)
+
+
 def _train_and_score(algo: str, seed: int, run_dir: Path, train_kwargs: dict[str, Any]
                      ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """One candidate: trained (unless its folder holds a finished run), then scored
@@ -151,7 +168,9 @@ def train_candidates(algo: str, seed: int, hyperparams: dict[str, Any], run_dir:
                    for a, s, f, kw in jobs]
         reference = selection_rms(REFERENCE)
     else:
-        with ProcessPoolExecutor(k, mp_context=multiprocessing.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(k, mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=_exit_with_parent,
+                                 initargs=(os.getpid(),)) as pool:
             futures = [pool.submit(_train_and_score, *job) for job in jobs]
             reference = selection_rms(REFERENCE)  # once, here, while the candidates train
             results = [future.result() for future in futures]
