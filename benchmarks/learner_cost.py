@@ -5,14 +5,17 @@ Gymnasium's Pendulum-v1, in one run.
 
 For each environment: SB3's SAC with the shipped ``train/hyperparams/sac.yml`` (its nets, n-step
 returns, reward normalisation and 32 envs; Pendulum in SB3's DummyVecEnv), the replay buffer
-filled by a short run, then ``SAC.train`` alone timed at each minibatch size (CPU time, one
-torch thread as in training, best of three). Prints ms per gradient step and the ratio of the
-two environments: a ratio near 1 says the step is the learner's cost, not the env's. The last
-line times a fixed reference (an Adam step of two 64×64 tanh MLPs on 1024 samples), so that
-figures taken on a machine whose speed drifts can be compared.
+filled by a short run, then ``SAC.train`` alone timed at each minibatch size (CPU time, with
+training's thread settings, best of three). Prints ms per gradient step and the ratio of the
+two environments. ``SAC.train`` steps no env: the two differ only in the data of the replay
+buffer (observations of 7 numbers against 3), so a ratio near 1 says a gradient step costs here
+what it costs on any small control task. The last line times a fixed reference (an Adam step of
+two 64×64 tanh MLPs on 1024 samples), so that figures taken while a machine's speed drifts can
+be compared.
 
-A SAC run of ``sac.yml`` is 60 000 of these steps at a minibatch of 512 per candidate, plus
-the rollouts (about a fifth of its time): ms per step × 60 s is about its training time in s.
+A SAC candidate of ``sac.yml`` is 60 000 of these steps at a minibatch of 512: ms per step ×
+60 is the gradient steps' share of its training time in s, about four fifths of the whole (the
+rest is mostly the rollouts).
 """
 
 from __future__ import annotations
@@ -33,6 +36,9 @@ def sac_model(env_id: str, seed: int = 0):
     from train.training import make_vec_env
 
     cfg = parse_hyperparams(load_hyperparams("sac"))
+    if cfg.privileged_critic or cfg.previous_action or cfg.frame_stack != 1 or cfg.nominal_envs:
+        raise ValueError("sac.yml uses an option this benchmark does not build (privileged "
+                         "critic, previous action, frame stack or nominal envs)")
     if env_id == supercav_env.ENV_ID:
         venv = make_vec_env(cfg.n_envs, cfg.env_kwargs, seed)
     else:
@@ -84,14 +90,14 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
 
     import torch
-    from threadpoolctl import threadpool_limits
 
-    torch.set_num_threads(1)
-    torch.distributions.Distribution.set_default_validate_args(False)  # as in training
-    with threadpool_limits(limits=1, user_api="blas"):
-        ours = sac_model(supercav_env.ENV_ID)
-        theirs = sac_model("Pendulum-v1")
-        print("## SAC gradient step of sac.yml, CPU ms (one thread, best of three)")
+    from train.training import _same_numbers_less_time
+
+    torch.set_num_threads(1)  # one torch thread, as each candidate of a run
+    ours = sac_model(supercav_env.ENV_ID)
+    theirs = sac_model("Pendulum-v1")
+    print("## SAC gradient step of sac.yml, CPU ms (one thread, best of three)")
+    with _same_numbers_less_time(ours):  # training's settings: one BLAS thread, no arg checks
         for b in args.batch_sizes:
             a, p = step_ms(ours, b, args.steps), step_ms(theirs, b, args.steps)
             print(f"minibatch {b:5d}: SupercavDepth-v0 {a:6.2f}   Pendulum-v1 {p:6.2f}   "

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import filecmp
+import os
+import select
+import signal
 import subprocess
 import sys
 import time
@@ -144,6 +147,7 @@ def test_a_rerun_trains_no_finished_candidate_again(two_candidates):
         train.train("ppo", resume=run, progress_bar=False)
 
 
+ROOT = Path(__file__).resolve().parents[1]
 WORKER_OF_A_RUN = """
 import multiprocessing, os, time
 from concurrent.futures import ProcessPoolExecutor
@@ -167,13 +171,26 @@ def _running(pid: int) -> bool:
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the parent-death signal is Linux's")
 def test_a_candidate_process_ends_with_its_run():
-    """A run killed with a plain kill takes its candidates' processes with it."""
-    run = subprocess.Popen([sys.executable, "-c", WORKER_OF_A_RUN], stdout=subprocess.PIPE, text=True)
-    worker = int(run.stdout.readline())
-    assert _running(worker)
-    run.kill()
-    run.wait()
-    deadline = time.monotonic() + 20
-    while _running(worker) and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert not _running(worker)
+    """A run killed with a plain kill (SIGTERM to it alone) takes its candidates' processes with
+    it."""
+    run = subprocess.Popen([sys.executable, "-c", WORKER_OF_A_RUN], cwd=ROOT, text=True,
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        ready, _, _ = select.select([run.stdout], [], [], 120)
+        assert ready, "the run printed no worker in 120 s"
+        line = run.stdout.readline()
+        assert line.strip().isdigit(), run.stderr.read()[-3000:]
+        worker = int(line)
+        assert _running(worker)
+        run.terminate()
+        run.wait(timeout=60)
+        deadline = time.monotonic() + 20
+        while _running(worker) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not _running(worker)
+    finally:  # the run's session: the worker too, if it outlived the run
+        try:
+            os.killpg(run.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        run.wait(timeout=60)

@@ -28,6 +28,7 @@ import shutil
 import signal
 import sys
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -117,14 +118,18 @@ def choose(metrics: list[dict[str, float]]) -> int:
 
 def _exit_with_parent(run_pid: int) -> None:
     """Worker initializer: on Linux, the candidate's process is sent SIGTERM when the run that
-    started it (process ``run_pid``) ends, however it ends: a plain ``kill`` of the run reaches
-    the run alone, and its candidates would otherwise train on for minutes, their results lost."""
+    started it (process ``run_pid``) ends, however it ends. A plain ``kill`` of the run reaches
+    the run alone; its candidates would otherwise train on for minutes, unseen, beside whatever
+    runs next (a rerun into the same folders among them)."""
     if not sys.platform.startswith("linux"):
         return
     import ctypes
 
     pr_set_pdeathsig = 1  # <linux/prctl.h>
-    ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(pr_set_pdeathsig, ctypes.c_ulong(signal.SIGTERM), 0, 0, 0) != 0:
+        warnings.warn(f"prctl(PR_SET_PDEATHSIG) failed ({os.strerror(ctypes.get_errno())}): "
+                      f"this candidate outlives its run if the run is killed", stacklevel=1)
     if os.getppid() != run_pid:  # the run ended before the call
         os._exit(1)
 

@@ -10,8 +10,9 @@ SupercavDepth-v0:
   # episodes rank them in much the same order (docs/agents.md).
   candidates: 2
   # 32 envs on the native vector env, one gradient step per 32 env steps: the budget is
-  # gradient steps (a SAC step, three nets and three Adam steps, costs about 4 ms at a batch of
-  # 256 and 7.5 ms at 1024 on one core, plus the env step and the replay sampling). 60 000
+  # gradient steps (a SAC step, three nets and three Adam steps, costs about 6 ms at a batch of
+  # 256 and 10 ms at 1024 on one core, more in a slow hour: benchmarks/learner_cost.py; plus
+  # the env step and the replay sampling). 60 000
   # steps of 512 over 1.92M env steps: 430 to 520 s per candidate on this 2-core machine,
   # the two at once, and up to 960 s on a slow day (over the 10 minutes). Seeds that beat the
   # PID on the nominal vehicle (validation episodes): 1 of 5 with 30 000 steps of 1024 (960k
