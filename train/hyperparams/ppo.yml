@@ -15,7 +15,7 @@ SupercavDepth-v0:
   # (delete it there: one run).
   candidates: 2
   # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
-  # randomised vehicles in one compiled step). 2M steps, 3¼ to 4¾ minutes of CPU per
+  # randomised vehicles in one compiled step). 2M steps, 3¼ to 5¾ minutes of CPU per
   # candidate. Every seed tried and every recipe before this one: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 2e6
