@@ -32,10 +32,32 @@ from __future__ import annotations
 import argparse
 import time
 
+from stable_baselines3.common.callbacks import BaseCallback
+
 import supercav_env  # registers the id
 
 REPEATS = 5
 """Runs of a PPO timing, the best kept."""
+
+
+class RolloutTime(BaseCallback):
+    """SB3 callback: the CPU time (s) of a model's rollouts, each from its start to its end
+    (the env steps, the policy's forward passes, the rollout buffer and its advantages), summed
+    in ``spent``."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.spent = 0.0
+        self._start = 0.0
+
+    def _on_rollout_start(self) -> None:
+        self._start = time.process_time()
+
+    def _on_rollout_end(self) -> None:
+        self.spent += time.process_time() - self._start
+
+    def _on_step(self) -> bool:
+        return True
 
 
 def _recipe(algo: str):
@@ -78,30 +100,18 @@ def ppo_model(env_id: str, seed: int = 0):
 def update_ms(models: list, updates: int = 3, repeats: int = REPEATS) -> list[tuple[float, float]]:
     """CPU ms per PPO update of each of ``models``, (rollout, ``PPO.train``), from the best of
     ``repeats`` runs of ``updates`` updates each; the models take turns, so that a drift of the
-    machine's speed falls on all of them alike."""
-    spent = [0.0]
-
-    def timed(train):
-        def timed_train() -> None:
-            t0 = time.process_time()
-            train()
-            spent[0] += time.process_time() - t0
-        return timed_train
+    machine's speed falls on all of them alike. The rollouts are timed by an SB3 callback
+    (`RolloutTime`), the rest of each update is ``PPO.train``."""
     best = [(float("inf"), 0.0) for _ in models]
-    for model in models:
-        model.train = timed(model.train)
-    try:
-        for _ in range(repeats):
-            for i, model in enumerate(models):
-                spent[0] = 0.0
-                t0 = time.process_time()
-                model.learn(updates * model.n_steps * model.n_envs, reset_num_timesteps=False)
-                total = time.process_time() - t0
-                if total < sum(best[i]):
-                    best[i] = (total - spent[0], spent[0])
-    finally:
-        for model in models:
-            del model.train
+    for _ in range(repeats):
+        for i, model in enumerate(models):
+            timer = RolloutTime()
+            t0 = time.process_time()
+            model.learn(updates * model.n_steps * model.n_envs, callback=timer,
+                        reset_num_timesteps=False)
+            total = time.process_time() - t0
+            if total < sum(best[i]):
+                best[i] = (timer.spent, total - timer.spent)
     return [(r / updates * 1e3, g / updates * 1e3) for r, g in best]
 
 
