@@ -93,9 +93,9 @@ def ppo_rate(native: bool, n_envs: int, steps: int) -> float:
     model = PPO("MlpPolicy", venv, n_steps=max(1, 2048 // n_envs), batch_size=256, n_epochs=1,
                 seed=0, device="cpu", verbose=0)
     model.learn(steps // 4)  # warm-up
-    t0 = time.perf_counter()
-    model.learn(steps, reset_num_timesteps=False)
-    return steps / (time.perf_counter() - t0)
+    before, t0 = model.num_timesteps, time.perf_counter()
+    model.learn(steps, reset_num_timesteps=False)  # whole rollouts: at least ``steps``
+    return (model.num_timesteps - before) / (time.perf_counter() - t0)
 
 
 def peak_memory(num_envs: int, steps: int = 50) -> float:
@@ -118,6 +118,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--ppo-envs", type=int, default=8, help="n_envs of the PPO timing")
     parser.add_argument("--ppo-steps", type=int, default=16384, help="PPO timesteps timed")
     args = parser.parse_args(argv)
+    if not args.seconds > 0:
+        parser.error(f"--seconds must be > 0, got {args.seconds}")
+    for name, values in (("--sizes", args.sizes), ("--ppo-envs", [args.ppo_envs])):
+        if min(values) < 1:
+            parser.error(f"{name} must be >= 1, got {min(values)}")
+    if args.ppo_steps < 1:
+        parser.error(f"--ppo-steps must be >= 1, got {args.ppo_steps}")
 
     print("## single environment, steps/s (gym.make, random actions)")
     ours = single_env_rate("SupercavDepth-v0", args.seconds)

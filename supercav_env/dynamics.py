@@ -308,7 +308,7 @@ def step_matrices(params: VehicleParams, control_period: float) -> StepMatrices:
     for _ in range(n_sub):
         powers.append(powers[-1] @ E_s.T)
     powers = np.array(powers)
-    E_bT = np.array(E_b.T)
+    E_bT = np.ascontiguousarray(E_b.T)
     _impose_structure(powers)
     _impose_structure(E_bT)
     E_fullT = np.array(scipy.linalg.expm(M * control_period).T)  # exact at the period

@@ -503,10 +503,16 @@ def step_batch(state: np.ndarray, action: np.ndarray, hold: np.ndarray, draws: n
         clipped[i], command[i] = 0.0, k_0 + 0.0 * k_auth
     if PT.shape[0] == 1:  # one plant for the batch
         step_physics(state, command, rate, PT[0], E_s_pow[0], E_b[0], limit, 1, hold, new, peak)
-    else:  # a plant per vehicle: each alone, as a batch of one
+    else:  # a plant per vehicle: each alone, as a batch of one, in contiguous columns (so that
+        # step_physics has the argument types of the branch above, and compiles once)
+        one, one_new = np.empty((N_STATE, 1)), np.empty((N_STATE, 1))
         for i in range(m):
-            step_physics(state[:, i:i + 1], command[i:i + 1], rate[i:i + 1], PT[i], E_s_pow[i],
-                         E_b[i], limit, 1, hold[i:i + 1], new[:, i:i + 1], peak[i:i + 1])
+            for r in range(N_STATE):
+                one[r, 0] = state[r, i]
+            step_physics(one, command[i:i + 1], rate[i:i + 1], PT[i], E_s_pow[i], E_b[i], limit,
+                         1, hold[i:i + 1], one_new, peak[i:i + 1])
+            for r in range(N_STATE):
+                new[r, i] = one_new[r, 0]
     n_out = 0
     for i in range(n):
         if hold[i] and draws.shape[1] > 0:  # next-step autoreset from the drawn-ahead starts

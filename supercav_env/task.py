@@ -134,9 +134,10 @@ class Task:
         n = state.shape[1]
         target = self.target_depth if target is None else target
         obs = np.empty((len(OBSERVATION_NAMES), n), dtype=np.float32)
-        if not kernels.observe(np.ascontiguousarray(state, dtype=float),
-                               np.ascontiguousarray(np.broadcast_to(integral, (n,)), dtype=float),
-                               np.ascontiguousarray(np.broadcast_to(target, (n,)), dtype=float),
+        # Writeable C arrays (copies only where needed), so that the kernel compiles once.
+        if not kernels.observe(np.require(state, float, "CW"),
+                               np.require(np.broadcast_to(integral, (n,)), float, "CW"),
+                               np.require(np.broadcast_to(target, (n,)), float, "CW"),
                                self.consts, obs):
             raise FloatingPointError(f"the physics produced a non-finite state {state.T}")
         return obs.T

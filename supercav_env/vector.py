@@ -31,6 +31,14 @@ _TERM_LAYOUT = tuple((key, f"_{key}", len(COMPUTED_INFOS) + j)
                      for j, key in enumerate(REWARD_TERMS))  # (key, mask's key, info row)
 
 
+def _read_only(x: np.ndarray) -> np.ndarray:
+    """A read-only view of ``x``: the compiled step then sees the types of a single plant's
+    `StepMatrices` (read-only), and compiles once for both."""
+    view = x.view()
+    view.setflags(write=False)
+    return view
+
+
 class SupercavDepthVectorEnv(VectorEnv):
     """``num_envs`` SupercavDepth-v0 vehicles advanced together as a (7, N) numpy batch.
 
@@ -127,8 +135,10 @@ class SupercavDepthVectorEnv(VectorEnv):
         self._history = (np.zeros((most + 1, n, len(OBSERVATION_NAMES)), dtype=np.float32)
                          if most else None)
         self._matrices = self.plant.stacked_matrices  # one plant, or stacks of one per vehicle
+        self._stacks = None  # those stacks, written at each reset (read-only in _matrices)
         if self.randomization is not None and self.plant.exact:
-            self._matrices = StepMatrices(*(np.repeat(x, m, axis=0) for x in self._matrices))
+            self._stacks = StepMatrices(*(np.repeat(x, m, axis=0) for x in self._matrices))
+            self._matrices = StepMatrices(*(_read_only(x) for x in self._stacks))
         self._no_draws = np.empty((n, 0, 3))  # step_batch: the caller has drawn the starts
         self._clipped, self._peak = np.zeros(m), np.zeros(m)  # scratch of step_batch
         self._cause, self._exhausted = np.zeros(m, dtype=np.int64), np.zeros(n, dtype=np.int64)
@@ -191,7 +201,7 @@ class SupercavDepthVectorEnv(VectorEnv):
             self._noise[i], self._delay[i] = episode.noise, episode.delay
             self._rate[i] = plant.ramp.rates[0]
             if plant.exact:
-                for stack, x in zip(self._matrices, plant.matrices):
+                for stack, x in zip(self._stacks, plant.matrices):
                     stack[i] = x
 
     def _start_draws(self, rows: np.ndarray) -> np.ndarray:

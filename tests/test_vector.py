@@ -248,6 +248,23 @@ def test_every_compiled_kernel_lives_in_the_kernels_module() -> None:
     assert {"step_physics", "step_task", "step_batch"} <= {n for m, n, _ in found if m == "kernels"}
 
 
+def test_every_plant_hands_the_compiled_step_matrices_of_one_type() -> None:
+    """The nominal vector env, the randomised one and the single env (its plant's stacks of
+    one) pass their step matrices with the same numba types (read-only, C order), so the step
+    kernels compile once for all of them."""
+    import numba
+
+    nominal = gym.make_vec("SupercavDepth-v0", num_envs=3).unwrapped
+    randomised = gym.make_vec("SupercavDepth-v0", num_envs=3, domain_randomization=True).unwrapped
+    single = gym.make("SupercavDepth-v0").unwrapped
+    types = [tuple(numba.typeof(m) for m in matrices) for matrices in
+             (nominal._matrices, randomised._matrices, single.plant.stacked_matrices)]
+    assert types[0] == types[1] == types[2], types
+    assert all(t.layout == "C" and not t.mutable for t in types[0]), types[0]
+    randomised.reset(seed=0)  # the per-vehicle stacks are written through their own arrays
+    assert not np.array_equal(randomised._matrices.PT[0], randomised._matrices.PT[1])
+
+
 @pytest.mark.parametrize("noise", [0.0, 0.01])
 def test_a_reset_mask_of_no_vehicle_changes_nothing(noise: float) -> None:
     envs = gym.make_vec("SupercavDepth-v0", num_envs=3, observation_noise=noise)
