@@ -5,8 +5,8 @@ Two runners, one result type:
 * `run_episodes`: N gymnasium environments (``gym.make`` or any factory) stepped in lockstep, one
   batched ``predict`` per control instant. The reference: it is the environment itself.
 * `simulate`: the same episodes in one native vector env (``SupercavDepthVectorEnv``, the same
-  physics core batched over a (7, N) state), so that many gain sets times many seeds run at once
-  (the tuner's use); tests check that both runners agree.
+  physics core batched over a (7, N) state; `vector_lockstep`), so that many gain sets times many
+  seeds run at once (the tuner's use); tests check that both runners give the same bits.
 
 Metrics (per episode, `Rollout.metrics`):
 
@@ -133,8 +133,8 @@ def lockstep(
     """Step one episode per env in lockstep, one batched ``policy.predict`` per control instant
     (its state passed back, ``episode_start`` true at the first instant), until every episode
     ended. Yields ``(k, i, action, reward, info)``: k = −1 with the reset info (action and reward
-    NaN), then k = 0, 1, ... for each step of episode i while it runs. The one episode loop of
-    the project: `run_episodes` and ``train.evaluation.run_trajectories`` both consume it."""
+    NaN), then k = 0, 1, ... for each step of episode i while it runs. The single-env episode
+    loop (`run_episodes` consumes it): the reference `vector_lockstep` is tested against."""
     n = len(envs)
     obs = []
     for i, (env, seed) in enumerate(zip(envs, seeds)):
@@ -195,6 +195,41 @@ def run_episodes(
     return rec.done(base.params, base.control_period)
 
 
+def vector_lockstep(
+    policy: Any,
+    venv: gym.vector.VectorEnv,
+    seeds: Sequence[int],
+    options: dict[str, Any] | None = None,
+    deterministic: bool = True,
+) -> Iterator[tuple[int, np.ndarray, Any, Any, Any, dict[str, Any]]]:
+    """The episodes of `lockstep` in one native vector env ``venv`` (its column i reset with
+    ``seeds[i]``: the same physics core, batched, with the single envs' bits), one batched
+    ``predict`` per control instant, until every column's first episode ended. Yields
+    ``(k, rows, actions, reward, done, info)``: k = −1 with the reset info (the others None),
+    then k = 0, 1, ... with the columns ``rows`` whose episode ran in step k, the (N, 1) float32
+    actions sent, and the step's (N,) rewards, ends (terminated or truncated) and infos. A column
+    whose episode ended is stepped on (the vector env autoresets it) and no longer listed. The
+    one vector-env episode loop: `simulate` and ``train.evaluation.run_trajectories`` consume it."""
+    n = venv.num_envs
+    if len(seeds) != n:
+        raise ValueError(f"seeds must have one seed per env ({n}), got {len(seeds)}")
+    obs, info = venv.reset(seed=[int(s) for s in seeds], options=options)
+    yield -1, np.arange(n), None, None, None, info
+    active = np.ones(n, dtype=bool)
+    state, start = None, np.ones(n, dtype=bool)
+    k = 0
+    while active.any():
+        actions, state = policy.predict(obs, state=state, episode_start=start,
+                                        deterministic=deterministic)
+        actions = np.asarray(actions, dtype=np.float32).reshape(n, 1)
+        start = np.zeros(n, dtype=bool)
+        obs, reward, terminated, truncated, info = venv.step(actions)
+        done = terminated | truncated
+        yield k, np.flatnonzero(active), actions, reward, done, info
+        active &= ~done
+        k += 1
+
+
 def simulate(
     controller: Any,
     env: gym.Env,
@@ -203,7 +238,7 @@ def simulate(
     repeat: int = 1,
 ) -> Rollout:
     """The episodes of `run_episodes`, all at once in the native vector env built like ``env``
-    (``gym.make_vec`` of its id and kwargs: the same physics core, batched).
+    (``gym.make_vec`` of its id and kwargs: the same physics core, batched; `vector_lockstep`).
 
     Column j of the batch is seed ``seeds[j % len(seeds)]``; ``repeat`` tiles the seeds so that a
     controller with (repeat · len(seeds),) array gains runs every gain set on every seed (gain set
@@ -216,28 +251,18 @@ def simulate(
     venv = gym.make_vec(env.spec.id, num_envs=n, vectorization_mode="vector_entry_point",
                         **env.spec.kwargs)
     base = venv.unwrapped
-    n_steps = base.task.n_steps
-    rec = _Recorder(n_steps, n)
-    obs, info = venv.reset(seed=seeds, options=options)
-    rec.depth_error[0], rec.alpha[0] = info["depth_error"], info["alpha"]
-    active = np.ones(n, dtype=bool)
-    ctrl_state, start = None, np.ones(n, dtype=bool)
-    for k in range(n_steps):
-        actions, ctrl_state = controller.predict(obs, state=ctrl_state, episode_start=start,
-                                                 deterministic=True)
-        start = np.zeros(n, dtype=bool)
-        obs, _, terminated, truncated, info = venv.step(np.asarray(actions, dtype=np.float32))
-        idx = np.flatnonzero(active)
-        rec.action[k, idx] = np.asarray(actions, dtype=np.float64)[idx, 0]
-        rec.alpha_peak[k, idx] = info["alpha_peak"][idx]
-        rec.depth_error[k + 1, idx] = info["depth_error"][idx]
-        rec.alpha[k + 1, idx] = info["alpha"][idx]
-        ended = active & (terminated | truncated)
-        for i in np.flatnonzero(ended):
-            rec.length[i] = k + 1
-            rec.termination[i] = ended_by(info["termination"][i])
-        active &= ~ended
-        if not active.any():
-            break
-    venv.close()
+    rec = _Recorder(base.task.n_steps, n)
+    try:
+        for k, rows, actions, _, done, info in vector_lockstep(controller, venv, seeds, options):
+            rec.depth_error[k + 1, rows] = info["depth_error"][rows]
+            rec.alpha[k + 1, rows] = info["alpha"][rows]
+            if k < 0:
+                continue
+            rec.action[k, rows] = actions[rows, 0]
+            rec.alpha_peak[k, rows] = info["alpha_peak"][rows]
+            for i in rows[done[rows]]:
+                rec.length[i] = k + 1
+                rec.termination[i] = ended_by(info["termination"][i])
+    finally:
+        venv.close()
     return rec.done(base.params, base.control_period)

@@ -444,12 +444,20 @@ class SupercavDepthVectorEnv(VectorEnv):
         obs = np.empty((len(OBSERVATION_NAMES), n), dtype=np.float32)
         info, reward = np.empty((N_INFO_ROWS, m)), np.empty(m)
         terminated, truncated = np.empty(m, dtype=np.bool_), np.empty(m, dtype=np.bool_)
-        exhausted = step_batch(self._state, a, self._prev_done, draws, self._cursor,
-                               self._start_consts, *self._matrices, self.params.alpha_limit,
-                               self._rate, self._target_full,
-                               self.task.consts, self._integral, self._prev_action, self._steps,
-                               new, self._peak, obs, info, terminated, truncated, cause, reward,
-                               self._clipped, self._exhausted)
+        # The kernel only reads the state; it is writeable for the call (the arrays handed out
+        # before keep their own flags) so that step_physics sees one state type in both of the
+        # kernel's branches, and in the single env's, and compiles once.
+        state = self._state
+        state.flags.writeable = True
+        try:
+            exhausted = step_batch(state, a, self._prev_done, draws, self._cursor,
+                                   self._start_consts, *self._matrices, self.params.alpha_limit,
+                                   self._rate, self._target_full,
+                                   self.task.consts, self._integral, self._prev_action,
+                                   self._steps, new, self._peak, obs, info, terminated,
+                                   truncated, cause, reward, self._clipped, self._exhausted)
+        finally:
+            state.flags.writeable = False
         if exhausted == -1:
             raise ValueError(f"actions must be finite, got {a[~np.isfinite(a)][:3]} among them")
         self._state = new

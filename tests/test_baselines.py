@@ -317,12 +317,12 @@ def test_from_env_reads_nominal_model_and_overrides(env):
 
 
 def test_batched_core_matches_the_env(env):
-    """The tuner's runner (`simulate`) reproduces the environment's own episodes."""
+    """The tuner's runner (`simulate`) reproduces the environment's own episodes, bit for bit."""
     ctrl = SignSwitchingPID.from_env(env)
     a = run_episodes(ctrl, range(8), make_env)
     b = simulate(ctrl, make_env(), range(8))
     for field in ("depth_error", "alpha", "alpha_peak", "action"):
-        np.testing.assert_allclose(getattr(a, field), getattr(b, field), rtol=1e-9, atol=1e-12)
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field), err_msg=field)
     assert a.termination == b.termination and np.array_equal(a.length, b.length)
 
 

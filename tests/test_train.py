@@ -339,6 +339,51 @@ def test_evaluate_spec_and_object():
     assert paper.trajectories.action.shape == (17, 2)  # 4 s at 240 ms: 17 steps
 
 
+def _single_env_trajectories(policy, episodes: int, seed: int, env_kwargs: dict) -> dict:
+    """The episodes of `run_trajectories` on one ``gym.make`` per episode (the single-env loop,
+    `baselines.rollout.lockstep`): the reference the vector-env runner must reproduce."""
+    from baselines.rollout import ended_by, lockstep
+
+    seeds = list(range(seed, seed + episodes))
+    envs = [gym.make("SupercavDepth-v0", **env_kwargs) for _ in seeds]
+    n_steps = envs[0].unwrapped.task.n_steps
+    out = {name: np.full((n_steps + 1, episodes), np.nan)
+           for name in ("depth_error", "alpha", "theta", "rudder", "rudder_command")}
+    out.update({name: np.full((n_steps, episodes), np.nan)
+                for name in ("alpha_peak", "action", "reward")})
+    length, ends = np.zeros(episodes, dtype=int), [None] * episodes
+    for k, i, action, reward, info in lockstep(policy, envs, seeds):
+        for name in ("depth_error", "alpha", "theta", "rudder", "rudder_command"):
+            out[name][k + 1, i] = info[name]
+        if k < 0:
+            continue
+        out["action"][k, i] = min(max(action, -1.0), 1.0)
+        out["alpha_peak"][k, i], out["reward"][k, i] = info["alpha_peak"], reward
+        if info["termination"] or k + 1 >= n_steps:
+            length[i], ends[i] = k + 1, ended_by(info["termination"])
+    return {**out, "length": length, "termination": tuple(ends)}
+
+
+@pytest.mark.parametrize("scenario", sorted(SCENARIOS))
+def test_run_trajectories_are_the_single_envs_episodes(scenario: str, tiny_run) -> None:
+    """`run_trajectories` (one vector env) gives, bit for bit, the episodes of one single env per
+    seed, for a classical controller and a trained agent, across α-limit endings."""
+    from train.benchmark import scenario_kwargs
+    from train.evaluation import run_trajectories
+
+    kwargs = scenario_kwargs(scenario)
+    endings = 0
+    for spec in ("sign_switching_pid", f"ppo={tiny_run}"):
+        policy = train.load_policy(spec, env=gym.make("SupercavDepth-v0", **kwargs))
+        ours = run_trajectories(policy, 24, 5000, kwargs)
+        ref = _single_env_trajectories(policy, 24, 5000, kwargs)
+        for name, value in ref.items():
+            np.testing.assert_array_equal(getattr(ours, name), value, err_msg=name)
+        endings += sum(t is not None for t in ours.termination)
+    if scenario == "randomised":
+        assert endings >= 1  # an episode ended early: the vector env went on past it
+
+
 def test_benchmark_smoke(tmp_path, tiny_run):
     specs = ["pid", "trim_hold", f"ppo={tiny_run}"]
     results = run_benchmark(specs, episodes=2)

@@ -1,9 +1,12 @@
 """Seeded closed-loop episodes of any controller and the benchmark metrics computed on them.
 
-`run_trajectories` steps one ``gym.make("SupercavDepth-v0", **env_kwargs)`` per episode in
-lockstep, with one batched ``predict`` per control instant (the controller's ``state`` passed
-back, ``episode_start`` true at the first instant), and records everything the metrics and the
-figures need. Episode i is ``env.reset(seed=seed + i)``: one seed per episode, so any two
+`run_trajectories` steps the episodes in one native vector env
+(``gym.make_vec("SupercavDepth-v0", vectorization_mode="vector_entry_point", **env_kwargs)``,
+`baselines.rollout.vector_lockstep`), with one batched ``predict`` per control instant (the
+controller's ``state`` passed back, ``episode_start`` true at the first instant), and records
+everything the metrics and the figures need. Episode i is the episode of
+``gym.make("SupercavDepth-v0", **env_kwargs).reset(seed=seed + i)``, bit for bit (the vector
+env's column i, reset with that seed; tests check both): one seed per episode, so any two
 controllers see exactly the same starts (and the same randomised parameters, where the scenario
 randomises them). SB3's `evaluate_policy` cannot do this (it seeds a vectorised env once and lets
 the streams run on); the classical baselines' tests check that this loop and `evaluate_policy`
@@ -43,7 +46,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.rollout import ended_by, lockstep, switches
+from baselines.rollout import ended_by, switches, vector_lockstep
 from supercav_env import ENV_ID
 
 METRIC_NAMES = (
@@ -52,6 +55,9 @@ METRIC_NAMES = (
     "episode_time",
 )
 """Per-episode metrics, in table order (see the module docstring)."""
+
+_INSTANT_INFOS = ("depth_error", "alpha", "theta", "rudder", "rudder_command")
+"""The infos recorded at every control instant (`Trajectories`)."""
 
 CI95_Z = 1.959964
 """-: two-sided 95 % quantile of the standard normal, for the confidence half-width."""
@@ -126,32 +132,31 @@ def run_trajectories(
         raise ValueError(f"seed must be an int >= 0, got {seed!r}")
     env_kwargs = dict(env_kwargs or {})
     seeds = tuple(range(int(seed), int(seed) + int(episodes)))
-    envs = [gym.make(ENV_ID, **env_kwargs) for _ in seeds]
-    base = envs[0].unwrapped
-    n_steps, n = base.task.n_steps, len(envs)
+    venv = gym.make_vec(ENV_ID, num_envs=len(seeds), vectorization_mode="vector_entry_point",
+                        **env_kwargs)
+    base = venv.unwrapped
+    n_steps, n = base.task.n_steps, len(seeds)
     shape_i, shape_s = (n_steps + 1, n), (n_steps, n)
-    rec = {name: np.full(shape_i, np.nan) for name in
-           ("depth_error", "alpha", "theta", "rudder", "rudder_command")}
+    rec = {name: np.full(shape_i, np.nan) for name in _INSTANT_INFOS}
     rec.update({name: np.full(shape_s, np.nan) for name in ("alpha_peak", "action", "reward")})
     length = np.zeros(n, dtype=int)
     termination: list[str | None] = [None] * n
 
     try:
-        for k, i, action, reward, info in lockstep(policy, envs, seeds,
-                                                   deterministic=deterministic):
-            for name in ("depth_error", "alpha", "theta", "rudder", "rudder_command"):
-                rec[name][k + 1, i] = info[name]
+        for k, rows, actions, reward, done, info in vector_lockstep(
+                policy, venv, seeds, deterministic=deterministic):
+            for name in _INSTANT_INFOS:
+                rec[name][k + 1, rows] = info[name][rows]
             if k < 0:
                 continue
-            rec["action"][k, i] = min(max(action, -1.0), 1.0)
-            rec["alpha_peak"][k, i] = info["alpha_peak"]
-            rec["reward"][k, i] = reward
-            if info["termination"] or k + 1 >= n_steps:
+            rec["action"][k, rows] = np.clip(actions[rows, 0], -1.0, 1.0)
+            rec["alpha_peak"][k, rows] = info["alpha_peak"][rows]
+            rec["reward"][k, rows] = reward[rows]
+            for i in rows[done[rows]]:
                 length[i] = k + 1
-                termination[i] = ended_by(info["termination"])
+                termination[i] = ended_by(info["termination"][i])
     finally:
-        for env in envs:
-            env.close()
+        venv.close()
     return Trajectories(
         **rec, length=length, termination=tuple(termination), seeds=seeds,
         control_period=float(base.control_period), alpha_limit=float(base.params.alpha_limit),
