@@ -57,7 +57,9 @@ METRIC_NAMES = (
 """Per-episode metrics, in table order (see the module docstring)."""
 
 _INSTANT_INFOS = ("depth_error", "alpha", "theta", "rudder", "rudder_command")
-"""The infos recorded at every control instant (`Trajectories`)."""
+"""The infos recorded at every control instant (`Trajectories`' (T + 1, N) arrays)."""
+_STEP_RECORDS = ("alpha_peak", "action", "reward")
+"""What is recorded at every step (`Trajectories`' (T, N) arrays)."""
 
 CI95_Z = 1.959964
 """-: two-sided 95 % quantile of the standard normal, for the confidence half-width."""
@@ -102,9 +104,9 @@ class Trajectories:
         """Episode ``i`` cut to its length: instants arrays (L + 1,), step arrays (L,)."""
         n = int(self.length[i])
         out = {"time": self.time()[: n + 1]}
-        for name in ("depth_error", "alpha", "theta", "rudder", "rudder_command"):
+        for name in _INSTANT_INFOS:
             out[name] = getattr(self, name)[: n + 1, i]
-        for name in ("alpha_peak", "action", "reward"):
+        for name in _STEP_RECORDS:
             out[name] = getattr(self, name)[:n, i]
         return out
 
@@ -138,7 +140,7 @@ def run_trajectories(
     n_steps, n = base.task.n_steps, len(seeds)
     shape_i, shape_s = (n_steps + 1, n), (n_steps, n)
     rec = {name: np.full(shape_i, np.nan) for name in _INSTANT_INFOS}
-    rec.update({name: np.full(shape_s, np.nan) for name in ("alpha_peak", "action", "reward")})
+    rec.update({name: np.full(shape_s, np.nan) for name in _STEP_RECORDS})
     length = np.zeros(n, dtype=int)
     termination: list[str | None] = [None] * n
 
