@@ -474,6 +474,36 @@ def test_shipped_agent_follows_the_env_control_period():
         assert shipped_folder("sac", other) == AGENTS_DIR / "sac"
 
 
+def test_agent_acts_on_one_torch_thread_whatever_the_setting():
+    """The network's forward pass runs on PREDICT_THREADS thread(s) with torch set to two
+    outside, the setting is restored, and the actions are those of a one-thread run, bit for
+    bit, at every batch size up to 12 (some of which differ between one and two threads in
+    PyTorch's own matrix product)."""
+    import torch
+
+    from train.policies import PREDICT_THREADS
+
+    policy = train.load_policy("ppo")
+    seen = []
+    hook = policy.model.policy.action_net.register_forward_hook(
+        lambda *_: seen.append(torch.get_num_threads()))
+    rng = np.random.default_rng(3)
+    batches = [rng.normal(size=(n, 7)).astype(np.float32) for n in range(1, 13)]
+    before = torch.get_num_threads()
+    try:
+        torch.set_num_threads(1)
+        alone = [policy.predict(rows)[0] for rows in batches]
+        torch.set_num_threads(2)
+        shared = [policy.predict(rows)[0] for rows in batches]
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
+        hook.remove()
+    assert seen == [PREDICT_THREADS] * 24
+    for n, (a, b) in enumerate(zip(alone, shared, strict=True), start=1):
+        assert np.array_equal(a, b), n
+
+
 def _without_wall_time(infos: list[dict]) -> list[dict]:
     """Infos without Monitor's episode wall-clock time ``t`` (it differs between two runs)."""
     return [{k: ({**v, "t": None} if k == "episode" else v) for k, v in i.items()} for i in infos]

@@ -52,6 +52,11 @@ from .config import ALGOS, load_model
 
 N_OBS = len(OBSERVATION_NAMES)
 """Components of one observation of the env."""
+PREDICT_THREADS = 1
+"""Torch threads of `SB3Policy.predict`'s forward pass. PyTorch's CPU matrix product blocks its
+work by the thread count, so for some batch sizes (6, 7, 10 and 11 rows of one shipped agent,
+for one) one thread and two give actions that differ in their last bits; one thread, as in
+training (`train.training`), makes an agent's episodes the same under any setting."""
 AGENTS_DIR = Path(__file__).resolve().parent / "agents"
 SHIPPED = ALGOS
 """The learned agents shipped in ``train/agents/``."""
@@ -129,7 +134,23 @@ class SB3Policy:
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """SB3 ``predict`` on raw observations, shape (7,) or (N, 7); returns ((1,) or (N, 1)
         actions, the recurrent state: None, or for a policy with a history the raw stack and
-        the last action, see the class docstring)."""
+        the last action, see the class docstring).
+
+        The network runs on `PREDICT_THREADS` torch thread(s), whatever torch's setting outside
+        (restored on return): the actions are then the same bits under any thread count."""
+        import torch
+
+        threads = torch.get_num_threads()
+        if threads != PREDICT_THREADS:
+            torch.set_num_threads(PREDICT_THREADS)
+        try:
+            return self._predict(observation, state, episode_start, deterministic)
+        finally:
+            if threads != PREDICT_THREADS:
+                torch.set_num_threads(threads)
+
+    def _predict(self, observation: np.ndarray, state: Any, episode_start: Any,
+                 deterministic: bool) -> tuple[np.ndarray, Any]:
         obs = np.asarray(observation)
         if obs.shape[-1:] != (N_OBS,) or obs.ndim not in (1, 2):
             raise ValueError(f"observation must have shape ({N_OBS},) or (N, {N_OBS}), got shape "
