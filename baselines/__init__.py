@@ -36,6 +36,7 @@ from .controllers import (
 from .hinf import HinfController
 from .lqi import LQI
 from .mpc import LinearMPC
+from .opening import OpeningLimit
 from .robust import DesignPeriodError, RobustLQI, RobustPID
 from .robust_mpc import RobustMPC
 
@@ -57,6 +58,6 @@ CONTROLLERS: dict[str, type] = {
 
 __all__ = [
     "CONTROLLERS", "DesignPeriodError", "HinfController", "LQI", "LinearMPC", "PI", "PID",
-    "Controller", "NominalModel", "RelayAmplitudeWarning", "RobustLQI", "RobustMPC", "RobustPID",
-    "SignSwitchingPID", "TrimHold",
+    "Controller", "NominalModel", "OpeningLimit", "RelayAmplitudeWarning", "RobustLQI",
+    "RobustMPC", "RobustPID", "SignSwitchingPID", "TrimHold",
 ]

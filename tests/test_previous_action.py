@@ -62,6 +62,7 @@ def test_a_trained_agent_acts_as_on_its_training_inputs(tmp_path, algo):
     the env's 7 components gives the actions the model gives on the wrapped env it was trained
     on (previous action, then the stack of two, then VecNormalize), bit for bit."""
     hyperparams = train.config.load_hyperparams(algo)
+    hyperparams.pop("opening_limit", None)  # the network's own actions are checked
     hyperparams.update(previous_action=True, frame_stack=2, env_kwargs=RANDOMISED, candidates=1,
                        normalize="dict(norm_obs=True, norm_reward=False)")
     if algo == "sac":

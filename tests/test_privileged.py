@@ -26,8 +26,10 @@ RANDOMISED = {"domain_randomization": True}
 
 
 def privileged_run(algo, folder, timesteps, seed, **changes):
-    """A short run of ``algo``'s shipped recipe with the privileged critic, one candidate."""
+    """A short run of ``algo``'s shipped recipe with the privileged critic, one candidate, no
+    opening limit (the network's own actions are checked)."""
     hyperparams = train.config.load_hyperparams(algo)
+    hyperparams.pop("opening_limit", None)
     hyperparams.update(privileged_critic=True, env_kwargs=RANDOMISED, candidates=1, **changes)
     conf = folder / f"{algo}.yml"
     conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))

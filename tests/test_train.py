@@ -164,8 +164,10 @@ def test_load_policy_rejects_bad_specs(tmp_path):
 
 def ppo_conf_with_normalised_obs(folder, **changes):
     """The shipped ppo.yml with observation normalisation on (so that the frozen statistics are
-    exercised) and ``changes``, written to ``folder/ppo.yml``; returns its path."""
+    exercised), without its opening limit (so that the network's own actions are checked) and
+    with ``changes``, written to ``folder/ppo.yml``; returns its path."""
     hyperparams = train.config.load_hyperparams("ppo")
+    hyperparams.pop("opening_limit", None)
     hyperparams.update(normalize="dict(norm_obs=True, norm_reward=True)", candidates=1, **changes)
     conf = folder / "ppo.yml"
     conf.write_text(yaml.safe_dump({"SupercavDepth-v0": hyperparams}))
@@ -474,6 +476,24 @@ def test_shipped_agent_follows_the_env_control_period():
         assert shipped_folder("sac", other) == AGENTS_DIR / "sac"
 
 
+def test_shipped_agents_fly_with_their_recipes_opening_limit():
+    """Each shipped agent of the 20 ms period, and each of seeds/, loads inside the opening limit
+    its recipe's YAML names (PPO's), or bare where the recipe has none (SAC's)."""
+    from baselines import OpeningLimit
+    from train.config import load_hyperparams
+    for algo in ("ppo", "sac"):
+        limit = parse_hyperparams(load_hyperparams(algo)).opening_limit
+        folders = [AGENTS_DIR / algo, *sorted((AGENTS_DIR / "seeds").glob(f"{algo}_s[0-9]*"))]
+        assert len(folders) == 6
+        for folder in folders:
+            policy = train.load_policy(f"{algo}={folder}")
+            if limit is None:
+                assert isinstance(policy, SB3Policy), folder
+            else:
+                assert isinstance(policy, OpeningLimit), folder
+                assert {"steps": policy.steps, "bound": policy.bound} == limit, folder
+
+
 def test_agent_acts_on_one_torch_thread_whatever_the_setting():
     """The network's forward pass runs on PREDICT_THREADS thread(s) with torch set to two
     outside, the setting is restored, and the actions are those of a one-thread run, bit for
@@ -483,7 +503,8 @@ def test_agent_acts_on_one_torch_thread_whatever_the_setting():
 
     from train.policies import PREDICT_THREADS
 
-    policy = train.load_policy("ppo")
+    policy = train.load_policy("ppo").policy  # the network's own actions, inside the limit
+    assert isinstance(policy, SB3Policy)
     seen = []
     hook = policy.model.policy.action_net.register_forward_hook(
         lambda *_: seen.append(torch.get_num_threads()))
@@ -574,6 +595,47 @@ def test_frame_stack_must_be_a_positive_int(bad):
         parse_hyperparams({"n_timesteps": 10, "frame_stack": bad})
     assert parse_hyperparams({"n_timesteps": 10}).frame_stack == 1
     assert parse_hyperparams({"n_timesteps": 10, "frame_stack": 4}).frame_stack == 4
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"steps": 3}, "opening_limit must be a mapping with the keys steps and bound"),
+    ([3, 0.4], "opening_limit must be a mapping with the keys steps and bound"),
+    ({"steps": -1, "bound": 0.4}, r"opening_limit: steps must be an int >= 0, got -1"),
+    ({"steps": 3, "bound": 2}, r"opening_limit: bound must be a number in \(0, 1\], got 2"),
+])
+def test_opening_limit_must_be_steps_and_a_bound(bad, match):
+    with pytest.raises(ValueError, match=match):
+        parse_hyperparams({"n_timesteps": 10, "opening_limit": bad})
+    assert parse_hyperparams({"n_timesteps": 10}).opening_limit is None
+    cfg = parse_hyperparams({"n_timesteps": 10, "opening_limit": {"steps": 3, "bound": 0.4}})
+    assert cfg.opening_limit == {"steps": 3, "bound": 0.4}
+    assert "opening_limit" not in cfg.algo_kwargs
+
+
+def test_a_run_with_an_opening_limit_flies_inside_it(tmp_path, tiny_run):
+    """A run folder whose config.yml names an opening_limit loads as that OpeningLimit around the
+    agent (its model file and its checkpoints alike); the same folder without one loads bare."""
+    import shutil
+
+    from baselines import OpeningLimit
+    run = tmp_path / "run"
+    shutil.copytree(tiny_run, run)
+    assert isinstance(train.load_policy(f"ppo={run}"), SB3Policy)
+    config = yaml.safe_load((run / "config.yml").read_text())
+    config["hyperparams"]["opening_limit"] = {"steps": 2, "bound": 0.25}
+    (run / "config.yml").write_text(yaml.safe_dump(config))
+    checkpoint = next((run / "checkpoints").glob("rl_model_*_steps.zip"))
+    for path in (run, run / "model.zip", checkpoint):
+        policy = train.load_policy(f"ppo={path}")
+        assert isinstance(policy, OpeningLimit) and isinstance(policy.policy, SB3Policy)
+        assert (policy.steps, policy.bound) == (2, 0.25)
+    obs = np.tile(gym.make("SupercavDepth-v0").reset(seed=0)[0], (4, 1))
+    raw, _ = policy.policy.predict(obs)
+    state = None
+    for step in range(3):
+        action, state = policy.predict(obs, state=state, episode_start=np.full(4, step == 0))
+        expected = np.clip(raw, -0.25, 0.25) if step < 2 else raw
+        np.testing.assert_array_equal(action, expected)
 
 
 def test_across_seeds_pairs_each_seed_with_the_pid(tmp_path, tiny_run):

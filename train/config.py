@@ -9,7 +9,8 @@ algorithm's ``gamma``), ``frame_stack`` (the policy sees the last N observations
 under VecNormalize so that SAC's replay buffer holds stacked observations; rl-zoo3 stacks over
 VecNormalize), ``policy_kwargs`` (dict or a Python string evaluated with ``nn`` =
 ``torch.nn`` and ``dict`` only), ``env_kwargs``, and this package's own ``nominal_fraction``,
-``privileged_critic``, ``previous_action`` and ``candidates`` (see `SPECIAL_KEYS`);
+``privileged_critic``, ``previous_action``, ``candidates`` and ``opening_limit`` (see
+`SPECIAL_KEYS`);
 ``learning_rate``/``clip_range`` may be ``"lin_<value>"`` (linear decay to 0). Every other key
 goes to the algorithm's constructor.
 
@@ -62,11 +63,16 @@ DATACLASS_KWARGS: dict[str, type] = {
 """Env keyword arguments whose value is a dataclass, given as a dict of its fields."""
 
 SPECIAL_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "frame_stack", "env_kwargs",
-                "nominal_fraction", "privileged_critic", "previous_action", "candidates")
+                "nominal_fraction", "privileged_critic", "previous_action", "candidates",
+                "opening_limit")
 """Keys that are not constructor arguments of the algorithm: rl-zoo3's, and `train.training`'s
-own four (rl-zoo3 does not know them: delete them for rl-zoo3, which then trains one run of
+own five (rl-zoo3 does not know them: delete them for rl-zoo3, which then trains one run of
 the rest). ``candidates`` (int, default 1): a run trains that many candidates side by side and
-keeps the best on the selection episodes (`train.selection`). ``nominal_fraction``: the
+keeps the best on the selection episodes (`train.selection`). ``opening_limit`` (``{steps: K,
+bound: b}``, default none): the trained agent flies with its first K commands of every episode
+clipped to ±b of the rudder's authority (`baselines.OpeningLimit`, applied by
+`train.load_policy` to a run whose ``config.yml`` names it, and so in the choice among
+candidates); training itself does not see it. ``nominal_fraction``: the
 fraction of the ``n_envs`` training envs (rounded down) that run without
 ``domain_randomization``, on the nominal vehicle (default 0). ``privileged_critic`` (bool,
 default false): the value function also sees what each episode drew, the policy does not
@@ -126,6 +132,8 @@ class AlgoConfig:
     privileged_critic: bool  # the critic also sees each episode's vehicle (train.privileged)
     previous_action: bool  # the observation also holds the last action (train.previous_action)
     candidates: int  # runs trained per seed, the best kept (train.selection)
+    opening_limit: dict[str, Any] | None  # {"steps": K, "bound": b}: the agent's first K commands
+    # clipped to ±b (baselines.OpeningLimit), or None
     algo_kwargs: dict[str, Any]  # constructor arguments, schedules and policy_kwargs built
     env_kwargs: dict[str, Any]  # plain data (see build_env_kwargs)
 
@@ -152,6 +160,7 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
     candidates = hp.pop("candidates", 1)
     if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 1:
         raise ValueError(f"candidates must be an int >= 1, got {candidates!r}")
+    opening_limit = parse_opening_limit(hp.pop("opening_limit", None))
     privileged = hp.pop("privileged_critic", False)
     if not isinstance(privileged, bool):
         raise ValueError(f"privileged_critic must be true or false, got {privileged!r}")
@@ -191,7 +200,24 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
     if "train_freq" in hp and isinstance(hp["train_freq"], list):
         hp["train_freq"] = tuple(hp["train_freq"])
     return AlgoConfig(n_envs, n_timesteps, policy, nominal_envs, normalize, frame_stack,
-                      privileged, previous, candidates, hp, dict(env_kwargs))
+                      privileged, previous, candidates, opening_limit, hp, dict(env_kwargs))
+
+
+def parse_opening_limit(value: Any) -> dict[str, Any] | None:
+    """An ``opening_limit`` hyperparameter, checked: None, or ``{"steps": K, "bound": b}`` with
+    K an int ≥ 0 and b in (0, 1] (`baselines.OpeningLimit`'s arguments)."""
+    if value is None:
+        return None
+    if not isinstance(value, dict) or set(value) != {"steps", "bound"}:
+        raise ValueError(f"opening_limit must be a mapping with the keys steps and bound, e.g. "
+                         f"{{steps: 3, bound: 0.4}}, got {value!r}")
+    from baselines import OpeningLimit
+
+    try:
+        steps, bound = OpeningLimit.check(value["steps"], value["bound"])
+    except ValueError as error:
+        raise ValueError(f"opening_limit: {error}") from None
+    return {"steps": steps, "bound": bound}
 
 
 # --- environment keyword arguments ----------------------------------------------------------------

@@ -29,7 +29,8 @@ applies the run's VecNormalize observation statistics inside, frozen (never upda
 trained on stacked observations (``frame_stack``) or with the previous action in its
 observation (`train.previous_action`) keeps them as the recurrent ``state``; an agent trained
 with a privileged critic (`train.privileged`) is given zeros for the columns its
-policy never reads.
+policy never reads. A run whose hyperparameters hold an ``opening_limit`` flies inside a
+`baselines.OpeningLimit`: its first commands of every episode clipped to the bound given.
 """
 
 from __future__ import annotations
@@ -240,8 +241,24 @@ def shipped_folder(name: str, env: gym.Env | None = None) -> Path:
     return folder
 
 
-def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Policy:
-    """An `SB3Policy` from a run folder or model file (see `resolve_run`)."""
+def run_opening_limit(model_path: Path) -> dict[str, Any] | None:
+    """The ``opening_limit`` hyperparameter (`train.config.parse_opening_limit`) of the run that
+    saved ``model_path`` (its folder's ``config.yml``; a checkpoint's is one folder up), or None."""
+    from .config import parse_opening_limit
+
+    folder = model_path.parent
+    if folder.name == "checkpoints":
+        folder = folder.parent
+    config = folder / "config.yml"
+    if not config.is_file():
+        return None
+    hyperparams = (yaml.safe_load(config.read_text("utf-8")) or {}).get("hyperparams") or {}
+    return parse_opening_limit(hyperparams.get("opening_limit"))
+
+
+def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> Any:
+    """An `SB3Policy` from a run folder or model file (see `resolve_run`), inside a
+    `baselines.OpeningLimit` where the run's hyperparameters name one (``opening_limit``)."""
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
     from stable_baselines3.common.vec_env import (  # torch: only here
@@ -265,7 +282,12 @@ def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> SB3Po
             from .privileged import PrivilegedObservation
             venv = PrivilegedObservation(venv)
         normalizer = VecNormalize.load(str(norm_path), venv)
-    return SB3Policy(model, normalizer, name=f"{algo}={path}")
+    policy = SB3Policy(model, normalizer, name=f"{algo}={path}")
+    limit = run_opening_limit(model_path)
+    if limit is None:
+        return policy
+    from baselines import OpeningLimit
+    return OpeningLimit(policy, limit["steps"], limit["bound"])
 
 
 def load_policy(spec: str, env: gym.Env | None = None) -> Any:

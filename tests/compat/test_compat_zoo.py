@@ -1,6 +1,7 @@
 """rl-zoo3: `python -m rl_zoo3.train` on SupercavDepth-v0 with the project's PPO hyperparameter
 file (train/hyperparams/ppo.yml) less the keys only `python -m train` knows (``candidates``: one
-run), cut down to one tiny update, then the saved agent reloaded."""
+run; ``opening_limit``: applied where `train.load_policy` loads a run), cut down to one tiny
+update, then the saved agent reloaded."""
 
 from __future__ import annotations
 
@@ -20,7 +21,8 @@ pytestmark = pytest.mark.compat
 ROOT = Path(__file__).resolve().parents[2]
 
 
-TRAIN_ONLY_KEYS = ("nominal_fraction", "privileged_critic", "previous_action", "candidates")
+TRAIN_ONLY_KEYS = ("nominal_fraction", "privileged_critic", "previous_action", "candidates",
+                   "opening_limit")
 """`train.config.SPECIAL_KEYS` that rl-zoo3 does not know."""
 
 
