@@ -19,6 +19,9 @@ Robust baselines beside them (designed for the randomised vehicles, `baselines.r
 `RobustPID`, `RobustLQI`, `RobustMPC` and the H∞ `HinfController`, gains in
 ``baselines/robust_gains.json``.
 
+`OpeningLimit` wraps any of them, or a trained agent: its first commands of every episode
+clipped to a bound (`baselines.opening`).
+
 Default gains: ``baselines/gains.json``, written by ``python -m baselines.tune``; the LQI and MPC
 weights: ``baselines/optimal_weights.json``, written by ``python -m baselines.tune_optimal``. Golden
 trajectories for the regression test: ``python -m baselines.golden``.

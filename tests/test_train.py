@@ -164,7 +164,7 @@ def test_load_policy_rejects_bad_specs(tmp_path):
 
 def ppo_conf_with_normalised_obs(folder, **changes):
     """The shipped ppo.yml with observation normalisation on (so that the frozen statistics are
-    exercised), without its opening limit (so that the network's own actions are checked) and
+    exercised), without any opening limit (so that the network's own actions are checked) and
     with ``changes``, written to ``folder/ppo.yml``; returns its path."""
     hyperparams = train.config.load_hyperparams("ppo")
     hyperparams.pop("opening_limit", None)
@@ -503,7 +503,7 @@ def test_agent_acts_on_one_torch_thread_whatever_the_setting():
 
     from train.policies import PREDICT_THREADS
 
-    policy = train.load_policy("ppo").policy  # the network's own actions, inside the limit
+    policy = train.load_policy("ppo")
     assert isinstance(policy, SB3Policy)
     seen = []
     hook = policy.model.policy.action_net.register_forward_hook(

@@ -1,21 +1,8 @@
 # PPO on SupercavDepth-v0, rl-baselines3-zoo format (keyed by env id). Used by `python -m train ppo`
 # and by `python -m rl_zoo3.train --algo ppo --env SupercavDepth-v0 --gym-packages supercav_env
 # --conf-file train/hyperparams/ppo.yml` (rl-zoo3 passes env_kwargs to gym.make as given; the env
-# takes reward_weights as a dict of RewardWeights fields; delete `candidates` and `opening_limit`
-# there).
+# takes reward_weights as a dict of RewardWeights fields).
 SupercavDepth-v0:
-  # The agent flies with its first three commands of every episode clipped to ±0.4 of the
-  # rudder's authority (baselines.OpeningLimit; training does not see it, the choice among the
-  # candidates below does). Under the randomised scenario's one-step observation delay those
-  # three commands are chosen before any observation shows how much α the vehicle's rudder
-  # makes, and the trained policy opens with 0.6 to 0.8 on a large start: on the vehicles whose
-  # rudder makes the most α that ends the episode at the α-limit at step 3 to 5 (0.13 % of the
-  # randomised validation episodes over 20 seeds; about 1 new seed in 5 ended one of 200). With
-  # the limit the same runs end 2 in 95 000, at 1 to 1.4 mm of nominal precision (every seed
-  # still ahead of the PID). 0.4 is the largest bound of 0.35 to 0.5 at which the kept runs of
-  # 19 seeds end none of 2000 randomised episodes of their own (seeds 800 000 and up) and
-  # every one beats the PID on the nominal vehicle there (docs/agents.md).
-  opening_limit: {steps: 3, bound: 0.4}
   # Two candidates per training seed (run seeds 2S and 2S + 1), trained side by side, one per
   # core (a run keeps one core busy, so two take the wall-clock of one); of those ahead of the
   # PID on selection episodes no validation or benchmark run uses, the run keeps the one with

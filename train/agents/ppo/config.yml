@@ -12,9 +12,6 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  opening_limit:
-    steps: 3
-    bound: 0.4
   candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
@@ -52,25 +49,25 @@ candidates:
 - folder: candidates/c0
   seed: 72
   wall_clock_s: 235.5
-  nominal_rms: 0.03202010991216372
+  nominal_rms: 0.030664923208082825
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05017537588022983
-  randomised_alpha_endings: 0
-  randomised_near_misses: 1
-  nominal_pid_margin: 0.0005780677630373833
-  randomised_pid_margin: -0.025146560864173755
+  randomised_rms: 0.048087340801281575
+  randomised_alpha_endings: 2
+  randomised_near_misses: 5
+  nominal_pid_margin: -0.0005810422178429634
+  randomised_pid_margin: -0.027261228566753698
 - folder: candidates/c1
   seed: 73
   wall_clock_s: 241.0
-  nominal_rms: 0.029875856851013606
+  nominal_rms: 0.028584682640687867
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.048801018676152795
+  randomised_rms: 0.04644991965969379
   randomised_alpha_endings: 0
-  randomised_near_misses: 1
-  nominal_pid_margin: -0.001961828387467581
-  randomised_pid_margin: -0.026522385162833714
+  randomised_near_misses: 3
+  nominal_pid_margin: -0.0030891145044953496
+  randomised_pid_margin: -0.028894259192568328
 chosen: 1
 selection:
   first_seed: 800000

@@ -12,9 +12,6 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  opening_limit:
-    steps: 3
-    bound: 0.4
   candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
@@ -52,25 +49,25 @@ candidates:
 - folder: candidates/c0
   seed: 0
   wall_clock_s: 300.7
-  nominal_rms: 0.029052412868990664
+  nominal_rms: 0.027884313582005032
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04883580357212995
-  randomised_alpha_endings: 0
-  randomised_near_misses: 0
-  nominal_pid_margin: -0.002764358866765647
-  randomised_pid_margin: -0.026490027654645268
+  randomised_rms: 0.0466504258078208
+  randomised_alpha_endings: 1
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.003790842074253458
+  randomised_pid_margin: -0.028708979644532496
 - folder: candidates/c1
   seed: 1
   wall_clock_s: 297.2
-  nominal_rms: 0.03316228915119785
+  nominal_rms: 0.03238585231120854
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.053883800140371904
-  randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  nominal_pid_margin: 0.001516688133470856
-  randomised_pid_margin: -0.02143924821612076
+  randomised_rms: 0.052541431307950574
+  randomised_alpha_endings: 2
+  randomised_near_misses: 3
+  nominal_pid_margin: 0.000622728633317233
+  randomised_pid_margin: -0.0228192364539153
 chosen: 0
 selection:
   first_seed: 800000

@@ -12,9 +12,6 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  opening_limit:
-    steps: 3
-    bound: 0.4
   candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
@@ -52,25 +49,25 @@ candidates:
 - folder: candidates/c0
   seed: 2
   wall_clock_s: 215.0
-  nominal_rms: 0.03129930895733806
+  nominal_rms: 0.03018048209106239
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05189024921488158
-  randomised_alpha_endings: 0
+  randomised_rms: 0.050197453596271445
+  randomised_alpha_endings: 2
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0004772508872461386
-  randomised_pid_margin: -0.023452860973311628
+  nominal_pid_margin: -0.001556504102048851
+  randomised_pid_margin: -0.025184583061833354
 - folder: candidates/c1
   seed: 3
   wall_clock_s: 221.4
-  nominal_rms: 0.03173693544856657
+  nominal_rms: 0.030823742218309434
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.0514743347194381
-  randomised_alpha_endings: 0
-  randomised_near_misses: 0
-  nominal_pid_margin: 3.724553365060698e-05
-  randomised_pid_margin: -0.023864825337442608
+  randomised_rms: 0.04958144603043879
+  randomised_alpha_endings: 1
+  randomised_near_misses: 5
+  nominal_pid_margin: -0.0008315775981493085
+  randomised_pid_margin: -0.025782090123714706
 chosen: 0
 selection:
   first_seed: 800000

@@ -12,9 +12,6 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  opening_limit:
-    steps: 3
-    bound: 0.4
   candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
@@ -52,25 +49,25 @@ candidates:
 - folder: candidates/c0
   seed: 4
   wall_clock_s: 197.2
-  nominal_rms: 0.029422020506695477
+  nominal_rms: 0.028277462283083213
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.049506233633141765
+  randomised_rms: 0.047204988405820734
   randomised_alpha_endings: 0
-  randomised_near_misses: 1
-  nominal_pid_margin: -0.002415609599324777
-  randomised_pid_margin: -0.025818061140234473
+  randomised_near_misses: 4
+  nominal_pid_margin: -0.003485007472212154
+  randomised_pid_margin: -0.028137214449736197
 - folder: candidates/c1
   seed: 5
   wall_clock_s: 205.0
-  nominal_rms: 0.03483721452134632
+  nominal_rms: 0.03415185102853068
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05314170474108606
-  randomised_alpha_endings: 0
-  randomised_near_misses: 1
-  nominal_pid_margin: 0.003496245374056226
-  randomised_pid_margin: -0.022186845777527782
+  randomised_rms: 0.052491515457876094
+  randomised_alpha_endings: 3
+  randomised_near_misses: 12
+  nominal_pid_margin: 0.00290916110584972
+  randomised_pid_margin: -0.022741407089852447
 chosen: 0
 selection:
   first_seed: 800000

@@ -12,9 +12,6 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  opening_limit:
-    steps: 3
-    bound: 0.4
   candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
@@ -52,25 +49,25 @@ candidates:
 - folder: candidates/c0
   seed: 6
   wall_clock_s: 209.6
-  nominal_rms: 0.03317980947192365
+  nominal_rms: 0.032342811501894844
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.053971055840697474
+  randomised_rms: 0.05240134760988191
   randomised_alpha_endings: 0
-  randomised_near_misses: 0
-  nominal_pid_margin: 0.0016344200169340537
-  randomised_pid_margin: -0.02135975055997423
+  randomised_near_misses: 1
+  nominal_pid_margin: 0.0006923786955321037
+  randomised_pid_margin: -0.022938048969878742
 - folder: candidates/c1
   seed: 7
   wall_clock_s: 212.0
-  nominal_rms: 0.030283836116485517
+  nominal_rms: 0.029522457558677564
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05053783355972014
-  randomised_alpha_endings: 0
+  randomised_rms: 0.04930402251548086
+  randomised_alpha_endings: 2
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0014939279629171956
-  randomised_pid_margin: -0.024790598501247527
+  nominal_pid_margin: -0.002323978558325475
+  randomised_pid_margin: -0.02605705018769061
 chosen: 1
 selection:
   first_seed: 800000

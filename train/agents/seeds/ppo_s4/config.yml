@@ -12,9 +12,6 @@ env_kwargs:
     termination_weight: 0.02
   domain_randomization: true
 hyperparams:
-  opening_limit:
-    steps: 3
-    bound: 0.4
   candidates: 2
   n_envs: 32
   n_timesteps: 2000000.0
@@ -52,25 +49,25 @@ candidates:
 - folder: candidates/c0
   seed: 8
   wall_clock_s: 245.6
-  nominal_rms: 0.03241379516544757
+  nominal_rms: 0.031412108048728314
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05341473085180245
-  randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  nominal_pid_margin: 0.0008240572586541994
-  randomised_pid_margin: -0.02190554933827151
+  randomised_rms: 0.05457229026862353
+  randomised_alpha_endings: 14
+  randomised_near_misses: 36
+  nominal_pid_margin: -0.0003586226441242062
+  randomised_pid_margin: -0.0210058063699066
 - folder: candidates/c1
   seed: 9
   wall_clock_s: 245.7
-  nominal_rms: 0.03135667942824951
+  nominal_rms: 0.030322857404728246
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05036382925976551
-  randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  nominal_pid_margin: -0.00028378445246624414
-  randomised_pid_margin: -0.02492817929999127
+  randomised_rms: 0.05036892180585003
+  randomised_alpha_endings: 10
+  randomised_near_misses: 20
+  nominal_pid_margin: -0.0012524255001519044
+  randomised_pid_margin: -0.02502085802930159
 chosen: 1
 selection:
   first_seed: 800000
