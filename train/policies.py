@@ -55,8 +55,8 @@ N_OBS = len(OBSERVATION_NAMES)
 """Components of one observation of the env."""
 PREDICT_THREADS = 1
 """Torch threads of `SB3Policy.predict`'s forward pass. PyTorch's CPU matrix product blocks its
-work by the thread count, so for some batch sizes (6, 7, 10 and 11 rows of one shipped agent,
-for one) one thread and two give actions that differ in their last bits; one thread, as in
+work by the thread count, so for some batch sizes (5 to 11 rows, for the shipped PPO agent)
+one thread and two give actions that differ in their last bits; one thread, as in
 training (`train.training`), makes an agent's episodes the same under any setting."""
 AGENTS_DIR = Path(__file__).resolve().parent / "agents"
 SHIPPED = ALGOS
@@ -214,12 +214,25 @@ def resolve_run(path: str | Path) -> tuple[Path, Path | None]:
     return model, (norm if norm.is_file() else None)
 
 
+def run_folder(path: Path) -> Path:
+    """The run folder of a path into a run: the folder itself, its model.zip, or a checkpoint
+    (``checkpoints/x.zip``)."""
+    if path.is_dir():
+        return path
+    if path.parent.name == "checkpoints":
+        return path.parent.parent
+    return path.parent
+
+
+def _run_config(folder: Path) -> dict[str, Any]:
+    """A run folder's ``config.yml`` as a dict ({} where there is none, as beside a bare model)."""
+    config = folder / "config.yml"
+    return (yaml.safe_load(config.read_text("utf-8")) or {}) if config.is_file() else {}
+
+
 def _training_period(folder: Path) -> float:
     """The control period (s) a run folder was trained at (its config.yml; default 0.02 s)."""
-    config = folder / "config.yml"
-    if not config.is_file():
-        return CONTROL_PERIOD
-    kwargs = (yaml.safe_load(config.read_text("utf-8")) or {}).get("env_kwargs") or {}
+    kwargs = _run_config(folder).get("env_kwargs") or {}
     return float(kwargs.get("control_period") or CONTROL_PERIOD)
 
 
@@ -246,13 +259,7 @@ def run_opening_limit(model_path: Path) -> dict[str, Any] | None:
     saved ``model_path`` (its folder's ``config.yml``; a checkpoint's is one folder up), or None."""
     from .config import parse_opening_limit
 
-    folder = model_path.parent
-    if folder.name == "checkpoints":
-        folder = folder.parent
-    config = folder / "config.yml"
-    if not config.is_file():
-        return None
-    hyperparams = (yaml.safe_load(config.read_text("utf-8")) or {}).get("hyperparams") or {}
+    hyperparams = _run_config(run_folder(model_path)).get("hyperparams") or {}
     return parse_opening_limit(hyperparams.get("opening_limit"))
 
 

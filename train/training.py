@@ -238,15 +238,6 @@ def finished_run(run_dir: Path, timesteps: int = 0) -> dict[str, Any] | None:
     return config if done and int(config.get("total_timesteps") or 0) >= timesteps else None
 
 
-def _run_dir_of(resume: Path) -> Path:
-    """The run folder of a resume path: a run folder, its model.zip, or checkpoints/x.zip."""
-    if resume.is_dir():
-        return resume
-    if resume.parent.name == "checkpoints":
-        return resume.parent.parent
-    return resume.parent
-
-
 def train(
     algo: str,
     timesteps: int | None = None,
@@ -307,9 +298,11 @@ def train(
         raise ValueError(f"seed must be an int >= 0, got {seed!r}")
     torch.set_num_threads(1)  # small MLPs: one thread is fastest, and the CPU is shared
 
+    from .policies import run_folder
+
     resume_path = Path(resume) if resume is not None else None
     if resume_path is not None:
-        run_config = yaml.safe_load((_run_dir_of(resume_path) / "config.yml").read_text("utf-8"))
+        run_config = yaml.safe_load((run_folder(resume_path) / "config.yml").read_text("utf-8"))
         if run_config["algo"] != algo:
             raise ValueError(f"resume {str(resume)!r} is a {run_config['algo']} run, not {algo}")
         hyperparams = run_config["hyperparams"]
@@ -339,7 +332,7 @@ def train(
     if out is not None:
         run_dir = Path(out)
     elif resume_path is not None:
-        run_dir = _run_dir_of(resume_path)
+        run_dir = run_folder(resume_path)
     else:
         run_dir = Path("runs") / algo
     run_dir.mkdir(parents=True, exist_ok=True)
