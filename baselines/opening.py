@@ -23,6 +23,16 @@ from typing import Any
 import numpy as np
 
 
+def clip_opening(actions: Any, steps_taken: np.ndarray, steps: int, bound: float) -> np.ndarray:
+    """A copy of ``actions`` (N rows, or one row when N is 1) with the rows whose episode has run
+    fewer than ``steps`` steps (``steps_taken``, shape (N,)) clipped to [−``bound``, ``bound``]."""
+    actions = np.array(actions, copy=True)
+    rows = actions.reshape(len(steps_taken), -1)
+    early = steps_taken < steps
+    rows[early] = np.clip(rows[early], -bound, bound)
+    return actions
+
+
 class OpeningLimit:
     """``policy`` (anything with the stable-baselines3 ``predict`` contract and actions in
     [−1, 1]) with its first ``steps`` actions of every episode clipped to [−``bound``, ``bound``].
@@ -85,11 +95,7 @@ class OpeningLimit:
         actions, inner = self.policy.predict(observation, state=inner,
                                              episode_start=episode_start,
                                              deterministic=deterministic)
-        actions = np.array(actions, copy=True)
-        rows = actions.reshape(n, -1)
-        early = taken < self.steps
-        rows[early] = np.clip(rows[early], -self.bound, self.bound)
-        return actions, (taken + 1, inner)
+        return clip_opening(actions, taken, self.steps, self.bound), (taken + 1, inner)
 
     def __repr__(self) -> str:
         return f"OpeningLimit({self.policy!r}, steps={self.steps}, bound={self.bound})"

@@ -96,3 +96,45 @@ def test_bad_policy_state_and_episode_start_are_named():
         limited.predict(obs, state=(np.zeros(3), None))
     with pytest.raises(ValueError, match=r"episode_start must have shape \(2,\).*got shape \(3,\)"):
         limited.predict(obs, episode_start=np.ones(3, bool))
+
+
+class Recorder(gym.Env):
+    """A stand-in env whose episodes last ``length`` steps; it records every action it is sent."""
+
+    observation_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    def __init__(self, length):
+        self.length, self.sent, self.t = length, [], 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return np.zeros(1, np.float32), {}
+
+    def step(self, action):
+        self.sent.append(float(action[0]))
+        self.t += 1
+        return np.zeros(1, np.float32), 0.0, self.t == self.length, False, {}
+
+
+def test_training_envs_take_the_first_steps_of_each_episode_clipped():
+    """`train.opening.OpeningLimitVecEnv`: each env's first commands of every episode arrive
+    clipped, the later ones as sent, and an env's count restarts where its episode ends."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from train.opening import OpeningLimitVecEnv
+    venv = OpeningLimitVecEnv(DummyVecEnv([lambda: Recorder(4), lambda: Recorder(5)]),
+                              steps=3, bound=0.4)
+    venv.reset()
+    for _ in range(6):
+        venv.step(np.array([[0.9], [-0.9]], np.float32))
+    sent = [[np.float32(a) for a in env_sent] for env_sent in venv.get_attr("sent")]
+    lo, hi = np.float32(0.4), np.float32(0.9)
+    assert sent[0] == [lo, lo, lo, hi, lo, lo]  # its second episode began at the fifth step
+    assert sent[1] == [-lo, -lo, -lo, -hi, -hi, -lo]  # and this one's at the sixth
+    venv.reset()
+    venv.step(np.array([[0.9], [-0.9]], np.float32))
+    assert np.float32(venv.get_attr("sent")[0][-1]) == lo  # reset restarts every count
+    with pytest.raises(ValueError, match=r"bound must be a number in \(0, 1\], got 2"):
+        OpeningLimitVecEnv(venv, steps=3, bound=2)

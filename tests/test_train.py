@@ -501,9 +501,10 @@ def test_agent_acts_on_one_torch_thread_whatever_the_setting():
     PyTorch's own matrix product)."""
     import torch
 
+    from baselines import OpeningLimit
     from train.policies import PREDICT_THREADS
-
     policy = train.load_policy("ppo")
+    policy = policy.policy if isinstance(policy, OpeningLimit) else policy  # the network within
     assert isinstance(policy, SB3Policy)
     seen = []
     hook = policy.model.policy.action_net.register_forward_hook(
@@ -636,6 +637,32 @@ def test_a_run_with_an_opening_limit_flies_inside_it(tmp_path, tiny_run):
         action, state = policy.predict(obs, state=state, episode_start=np.full(4, step == 0))
         expected = np.clip(raw, -0.25, 0.25) if step < 2 else raw
         np.testing.assert_array_equal(action, expected)
+
+
+def test_a_run_with_an_opening_limit_trains_inside_it(tmp_path):
+    """Training envs and the EvalCallback's both take the limited opening: their commands pass
+    through the same `OpeningLimitVecEnv`, just above the envs."""
+    from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+    from stable_baselines3.common.vec_env import unwrap_vec_wrapper
+
+    from train.opening import OpeningLimitVecEnv
+    found = {}
+
+    class Look(BaseCallback):
+        def _on_step(self) -> bool:
+            evaluator = next(c for c in self.locals["callback"].callbacks
+                             if isinstance(c, EvalCallback))
+            for name, env in (("train", self.training_env), ("eval", evaluator.eval_env)):
+                limit = unwrap_vec_wrapper(env, OpeningLimitVecEnv)
+                found[name] = None if limit is None else (limit.steps, limit.bound,
+                                                          type(limit.venv).__name__)
+            return False
+
+    conf = ppo_conf_with_normalised_obs(tmp_path, opening_limit={"steps": 2, "bound": 0.25})
+    train.train("ppo", timesteps=256, n_envs=2, out=tmp_path / "run", progress_bar=False,
+                eval_every=10_000, checkpoint_every=10_000, hyperparams_file=conf,
+                callbacks=[Look()])
+    assert found == {"train": (2, 0.25, "VecMonitor"), "eval": (2, 0.25, "VecMonitor")}
 
 
 def test_across_seeds_pairs_each_seed_with_the_pid(tmp_path, tiny_run):

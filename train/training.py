@@ -353,6 +353,9 @@ def train(
     # The same kind of VecEnv as the training env's: the EvalCallback syncs the VecNormalize
     # statistics through the wrappers of both envs, layer by layer.
     eval_env = make_vec_env(1, env_spec, EVAL_SEED_BASE + seed, vec_used)
+    if cfg.opening_limit is not None:  # innermost: the envs take the clipped commands
+        from .opening import OpeningLimitVecEnv
+        venv, eval_env = (OpeningLimitVecEnv(v, **cfg.opening_limit) for v in (venv, eval_env))
     policy = cfg.policy
     if cfg.privileged_critic:
         from .privileged import PrivilegedObservation, policy_class

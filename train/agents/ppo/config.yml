@@ -1,6 +1,6 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 36
+seed: 57
 n_envs: 32
 nominal_envs: 0
 vec: native
@@ -13,6 +13,9 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   candidates: 2
+  opening_limit:
+    steps: 3
+    bound: 0.4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -35,40 +38,40 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 72
-  - 73
+  - 114
+  - 115
   kept:
-    model: 73
-    train_envs_first_reset: 1073000..1073031
-    eval_callback_env: 900073
+    model: 114
+    train_envs_first_reset: 1114000..1114031
+    eval_callback_env: 900114
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 36 --out runs/ppo_s36 --no-progress-bar
-wall_clock_s: 259.2
+command: python -m train ppo --seed 57 --out runs/ppo_s57 --no-progress-bar
+wall_clock_s: 271.4
 candidates:
 - folder: candidates/c0
-  seed: 72
-  wall_clock_s: 235.5
-  nominal_rms: 0.030664923208082825
+  seed: 114
+  wall_clock_s: 257.0
+  nominal_rms: 0.029511111402334277
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.048087340801281575
-  randomised_alpha_endings: 2
-  randomised_near_misses: 5
-  nominal_pid_margin: -0.0005810422178429634
-  randomised_pid_margin: -0.027261228566753698
+  randomised_rms: 0.04948892938436547
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0022775791939080446
+  randomised_pid_margin: -0.02583623288485346
 - folder: candidates/c1
-  seed: 73
-  wall_clock_s: 241.0
-  nominal_rms: 0.028584682640687867
+  seed: 115
+  wall_clock_s: 258.1
+  nominal_rms: 0.028670066588472997
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04644991965969379
+  randomised_rms: 0.0473653648824306
   randomised_alpha_endings: 0
   randomised_near_misses: 3
-  nominal_pid_margin: -0.0030891145044953496
-  randomised_pid_margin: -0.028894259192568328
-chosen: 1
+  nominal_pid_margin: -0.0031236951450896904
+  randomised_pid_margin: -0.027944386818558486
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

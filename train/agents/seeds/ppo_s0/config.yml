@@ -13,6 +13,9 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   candidates: 2
+  opening_limit:
+    steps: 3
+    bound: 0.4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -44,30 +47,30 @@ seeds:
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 0 --out runs/ppo_s0 --no-progress-bar
-wall_clock_s: 320.7
+wall_clock_s: 321.8
 candidates:
 - folder: candidates/c0
   seed: 0
-  wall_clock_s: 300.7
-  nominal_rms: 0.027884313582005032
+  wall_clock_s: 306.5
+  nominal_rms: 0.03137527471435344
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.0466504258078208
-  randomised_alpha_endings: 1
-  randomised_near_misses: 2
-  nominal_pid_margin: -0.003790842074253458
-  randomised_pid_margin: -0.028708979644532496
+  randomised_rms: 0.050666537761988636
+  randomised_alpha_endings: 0
+  randomised_near_misses: 3
+  nominal_pid_margin: -0.00035540648314991944
+  randomised_pid_margin: -0.024633479383341504
 - folder: candidates/c1
   seed: 1
-  wall_clock_s: 297.2
-  nominal_rms: 0.03238585231120854
+  wall_clock_s: 294.6
+  nominal_rms: 0.03379135605951662
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.052541431307950574
-  randomised_alpha_endings: 2
-  randomised_near_misses: 3
-  nominal_pid_margin: 0.000622728633317233
-  randomised_pid_margin: -0.0228192364539153
+  randomised_rms: 0.053611041540910356
+  randomised_alpha_endings: 4
+  randomised_near_misses: 19
+  nominal_pid_margin: 0.0022381054820116773
+  randomised_pid_margin: -0.021819581917214673
 chosen: 0
 selection:
   first_seed: 800000

@@ -13,6 +13,9 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   candidates: 2
+  opening_limit:
+    steps: 3
+    bound: 0.4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -44,30 +47,30 @@ seeds:
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 1 --out runs/ppo_s1 --no-progress-bar
-wall_clock_s: 239.0
+wall_clock_s: 293.5
 candidates:
 - folder: candidates/c0
   seed: 2
-  wall_clock_s: 215.0
-  nominal_rms: 0.03018048209106239
+  wall_clock_s: 280.5
+  nominal_rms: 0.030497016177175085
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.050197453596271445
-  randomised_alpha_endings: 2
-  randomised_near_misses: 2
-  nominal_pid_margin: -0.001556504102048851
-  randomised_pid_margin: -0.025184583061833354
+  randomised_rms: 0.04962317532770655
+  randomised_alpha_endings: 1
+  randomised_near_misses: 3
+  nominal_pid_margin: -0.0011834771510954275
+  randomised_pid_margin: -0.025632540959055365
 - folder: candidates/c1
   seed: 3
-  wall_clock_s: 221.4
-  nominal_rms: 0.030823742218309434
+  wall_clock_s: 258.5
+  nominal_rms: 0.031086366801553203
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04958144603043879
+  randomised_rms: 0.05111678043931558
   randomised_alpha_endings: 1
-  randomised_near_misses: 5
-  nominal_pid_margin: -0.0008315775981493085
-  randomised_pid_margin: -0.025782090123714706
+  randomised_near_misses: 7
+  nominal_pid_margin: -0.0006189691992760802
+  randomised_pid_margin: -0.024214804216232975
 chosen: 0
 selection:
   first_seed: 800000

@@ -13,6 +13,9 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   candidates: 2
+  opening_limit:
+    steps: 3
+    bound: 0.4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -44,30 +47,30 @@ seeds:
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 2 --out runs/ppo_s2 --no-progress-bar
-wall_clock_s: 221.7
+wall_clock_s: 286.2
 candidates:
 - folder: candidates/c0
   seed: 4
-  wall_clock_s: 197.2
-  nominal_rms: 0.028277462283083213
+  wall_clock_s: 266.4
+  nominal_rms: 0.0285930769092316
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.047204988405820734
+  randomised_rms: 0.047245265471111166
   randomised_alpha_endings: 0
-  randomised_near_misses: 4
-  nominal_pid_margin: -0.003485007472212154
-  randomised_pid_margin: -0.028137214449736197
+  randomised_near_misses: 3
+  nominal_pid_margin: -0.003244514158357615
+  randomised_pid_margin: -0.02804970457005307
 - folder: candidates/c1
   seed: 5
-  wall_clock_s: 205.0
-  nominal_rms: 0.03415185102853068
+  wall_clock_s: 272.5
+  nominal_rms: 0.03001226822825316
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.052491515457876094
-  randomised_alpha_endings: 3
-  randomised_near_misses: 12
-  nominal_pid_margin: 0.00290916110584972
-  randomised_pid_margin: -0.022741407089852447
+  randomised_rms: 0.04931115756825553
+  randomised_alpha_endings: 0
+  randomised_near_misses: 6
+  nominal_pid_margin: -0.0017362349295022904
+  randomised_pid_margin: -0.025991115541898292
 chosen: 0
 selection:
   first_seed: 800000

@@ -13,6 +13,9 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   candidates: 2
+  opening_limit:
+    steps: 3
+    bound: 0.4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -44,30 +47,30 @@ seeds:
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 3 --out runs/ppo_s3 --no-progress-bar
-wall_clock_s: 230.1
+wall_clock_s: 254.5
 candidates:
 - folder: candidates/c0
   seed: 6
-  wall_clock_s: 209.6
-  nominal_rms: 0.032342811501894844
+  wall_clock_s: 238.5
+  nominal_rms: 0.03182107120297475
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05240134760988191
+  randomised_rms: 0.05035625361197933
   randomised_alpha_endings: 0
-  randomised_near_misses: 1
-  nominal_pid_margin: 0.0006923786955321037
-  randomised_pid_margin: -0.022938048969878742
+  randomised_near_misses: 4
+  nominal_pid_margin: 0.000189766702472971
+  randomised_pid_margin: -0.02490106294716815
 - folder: candidates/c1
   seed: 7
-  wall_clock_s: 212.0
-  nominal_rms: 0.029522457558677564
+  wall_clock_s: 242.9
+  nominal_rms: 0.03023022612909963
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04930402251548086
-  randomised_alpha_endings: 2
+  randomised_rms: 0.04952724857095822
+  randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.002323978558325475
-  randomised_pid_margin: -0.02605705018769061
+  nominal_pid_margin: -0.0015489975189594194
+  randomised_pid_margin: -0.025796358290288833
 chosen: 1
 selection:
   first_seed: 800000

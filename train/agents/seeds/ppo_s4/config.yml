@@ -13,6 +13,9 @@ env_kwargs:
   domain_randomization: true
 hyperparams:
   candidates: 2
+  opening_limit:
+    steps: 3
+    bound: 0.4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -38,37 +41,37 @@ seeds:
   - 8
   - 9
   kept:
-    model: 9
-    train_envs_first_reset: 1009000..1009031
-    eval_callback_env: 900009
+    model: 8
+    train_envs_first_reset: 1008000..1008031
+    eval_callback_env: 900008
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 4 --out runs/ppo_s4 --no-progress-bar
-wall_clock_s: 263.3
+wall_clock_s: 299.4
 candidates:
 - folder: candidates/c0
   seed: 8
-  wall_clock_s: 245.6
-  nominal_rms: 0.031412108048728314
+  wall_clock_s: 253.9
+  nominal_rms: 0.030805263862699706
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05457229026862353
-  randomised_alpha_endings: 14
-  randomised_near_misses: 36
-  nominal_pid_margin: -0.0003586226441242062
-  randomised_pid_margin: -0.0210058063699066
+  randomised_rms: 0.05037751486114615
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.000936041388389502
+  randomised_pid_margin: -0.024932449239501282
 - folder: candidates/c1
   seed: 9
-  wall_clock_s: 245.7
-  nominal_rms: 0.030322857404728246
+  wall_clock_s: 285.1
+  nominal_rms: 0.030973183502655034
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05036892180585003
-  randomised_alpha_endings: 10
-  randomised_near_misses: 20
-  nominal_pid_margin: -0.0012524255001519044
-  randomised_pid_margin: -0.02502085802930159
-chosen: 1
+  randomised_rms: 0.05104711978079995
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0006499381483456375
+  randomised_pid_margin: -0.024262345533042844
+chosen: 0
 selection:
   first_seed: 800000
   episodes:
