@@ -133,8 +133,33 @@ def test_training_envs_take_the_first_steps_of_each_episode_clipped():
     lo, hi = np.float32(0.4), np.float32(0.9)
     assert sent[0] == [lo, lo, lo, hi, lo, lo]  # its second episode began at the fifth step
     assert sent[1] == [-lo, -lo, -lo, -hi, -hi, -lo]  # and this one's at the sixth
+    venv.step(np.array([[0.9], [-0.9]], np.float32))  # env 0's third step: its next is free
     venv.reset()
     venv.step(np.array([[0.9], [-0.9]], np.float32))
     assert np.float32(venv.get_attr("sent")[0][-1]) == lo  # reset restarts every count
     with pytest.raises(ValueError, match=r"bound must be a number in \(0, 1\], got 2"):
         OpeningLimitVecEnv(venv, steps=3, bound=2)
+
+
+def test_training_and_flight_clip_the_same_steps_across_episodes():
+    """The same policy, limited in flight (`OpeningLimit` with ``episode_start`` from the VecEnv's
+    dones) and in training (raw actions into `OpeningLimitVecEnv`): the envs receive the same
+    commands, episode after episode."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from train.opening import OpeningLimitVecEnv
+
+    def envs():
+        return DummyVecEnv([lambda: Recorder(4), lambda: Recorder(7)])
+
+    flown, limited = envs(), OpeningLimit(Counting(), steps=3, bound=0.4)
+    obs, state, start = flown.reset(), None, np.ones(2, bool)
+    for _ in range(15):
+        action, state = limited.predict(obs, state=state, episode_start=start)
+        obs, _, start, _ = flown.step(action)
+    trained, raw = OpeningLimitVecEnv(envs(), steps=3, bound=0.4), Counting()
+    obs = trained.reset()
+    for _ in range(15):
+        trained.step(raw.predict(obs)[0])
+    assert flown.get_attr("sent") == trained.get_attr("sent")
+    assert [np.float32(a) for a in flown.get_attr("sent")[0]].count(np.float32(0.4)) == 12  # 4 × 3

@@ -42,5 +42,5 @@ class OpeningLimitVecEnv(VecEnvWrapper):
     def step_wait(self) -> Any:
         obs, rewards, dones, infos = self.venv.step_wait()
         self._taken += 1
-        self._taken[dones] = 0
+        self._taken[np.asarray(dones, dtype=bool)] = 0
         return obs, rewards, dones, infos

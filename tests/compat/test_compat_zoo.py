@@ -1,6 +1,6 @@
 """rl-zoo3: `python -m rl_zoo3.train` on SupercavDepth-v0 with the project's PPO hyperparameter
 file (train/hyperparams/ppo.yml) less the keys only `python -m train` knows (``candidates``: one
-run; ``opening_limit``: applied where `train.load_policy` loads a run), cut down to one tiny
+run; ``opening_limit``: applied by `train.training` and `train.load_policy`), cut down to one tiny
 update, then the saved agent reloaded."""
 
 from __future__ import annotations
