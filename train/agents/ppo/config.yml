@@ -1,6 +1,6 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 57
+seed: 60
 n_envs: 32
 nominal_envs: 0
 vec: native
@@ -38,39 +38,39 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 114
-  - 115
+  - 120
+  - 121
   kept:
-    model: 114
-    train_envs_first_reset: 1114000..1114031
-    eval_callback_env: 900114
+    model: 120
+    train_envs_first_reset: 1120000..1120031
+    eval_callback_env: 900120
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 57 --out runs/ppo_s57 --no-progress-bar
-wall_clock_s: 271.4
+command: python -m train ppo --seed 60 --out runs/ppo_s60 --no-progress-bar
+wall_clock_s: 231.5
 candidates:
 - folder: candidates/c0
-  seed: 114
-  wall_clock_s: 257.0
-  nominal_rms: 0.029511111402334277
+  seed: 120
+  wall_clock_s: 212.4
+  nominal_rms: 0.029243348699994457
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04948892938436547
+  randomised_rms: 0.047576657956260926
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0022775791939080446
-  randomised_pid_margin: -0.02583623288485346
+  nominal_pid_margin: -0.0023913433527729512
+  randomised_pid_margin: -0.02772970759192287
 - folder: candidates/c1
-  seed: 115
-  wall_clock_s: 258.1
-  nominal_rms: 0.028670066588472997
+  seed: 121
+  wall_clock_s: 219.2
+  nominal_rms: 0.02970140738762095
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.0473653648824306
-  randomised_alpha_endings: 0
-  randomised_near_misses: 3
-  nominal_pid_margin: -0.0031236951450896904
-  randomised_pid_margin: -0.027944386818558486
+  randomised_rms: 0.0486074688975642
+  randomised_alpha_endings: 2
+  randomised_near_misses: 6
+  nominal_pid_margin: -0.0019567343960142703
+  randomised_pid_margin: -0.026692845757663005
 chosen: 0
 selection:
   first_seed: 800000
