@@ -503,6 +503,7 @@ def test_agent_acts_on_one_torch_thread_whatever_the_setting():
 
     from baselines import OpeningLimit
     from train.policies import PREDICT_THREADS
+
     policy = train.load_policy("ppo")
     policy = policy.policy if isinstance(policy, OpeningLimit) else policy  # the network within
     assert isinstance(policy, SB3Policy)

@@ -72,9 +72,8 @@ keeps the best on the selection episodes (`train.selection`). ``opening_limit`` 
 bound: b}``, default none): the trained agent flies with its first K commands of every episode
 clipped to ±b of the rudder's authority (`baselines.OpeningLimit`, applied by
 `train.load_policy` to a run whose ``config.yml`` names it, and so in the choice among
-candidates), and its training envs and the EvalCallback's take the same clip
-(`train.opening`). ``nominal_fraction``: the
-fraction of the ``n_envs`` training envs (rounded down) that run without
+candidates), and its training envs and the EvalCallback's take the same clip (`train.opening`).
+``nominal_fraction``: the fraction of the ``n_envs`` training envs (rounded down) that run without
 ``domain_randomization``, on the nominal vehicle (default 0). ``privileged_critic`` (bool,
 default false): the value function also sees what each episode drew, the policy does not
 (`train.privileged`). ``previous_action`` (bool, default false): each observation also holds

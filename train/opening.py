@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from baselines.opening import clip_opening
+from baselines.opening import OpeningLimit, clip_opening
 
 
 class OpeningLimitVecEnv(VecEnvWrapper):
@@ -26,8 +26,6 @@ class OpeningLimitVecEnv(VecEnvWrapper):
     ends (the VecEnv has already reset it)."""
 
     def __init__(self, venv: VecEnv, steps: int, bound: float) -> None:
-        from baselines import OpeningLimit
-
         super().__init__(venv)
         self.steps, self.bound = OpeningLimit.check(steps, bound)
         self._taken = np.zeros(venv.num_envs, dtype=np.int64)
