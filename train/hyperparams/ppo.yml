@@ -18,7 +18,7 @@ SupercavDepth-v0:
   # rudder makes, and a bold opening took vehicles near the edge of the randomisation box past
   # the α-limit at step 3 to 5: without the limit the kept runs of 25 seeds ended 157 of 125 000
   # randomised validation episodes, with it those of 17 seeds end 17 of 85 000, at a price of
-  # about 0.6 mm of nominal margin over the PID (docs/agents.md). rl-zoo3 does not know this
+  # about 0.8 mm of nominal margin over the PID (docs/agents.md). rl-zoo3 does not know this
   # key either.
   opening_limit: {steps: 3, bound: 0.4}
   # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
