@@ -501,11 +501,9 @@ def test_agent_acts_on_one_torch_thread_whatever_the_setting():
     PyTorch's own matrix product)."""
     import torch
 
-    from baselines import OpeningLimit
     from train.policies import PREDICT_THREADS
 
-    policy = train.load_policy("ppo")
-    policy = policy.policy if isinstance(policy, OpeningLimit) else policy  # the network within
+    policy = train.load_policy("ppo").policy  # the network, inside the recipe's opening limit
     assert isinstance(policy, SB3Policy)
     seen = []
     hook = policy.model.policy.action_net.register_forward_hook(
