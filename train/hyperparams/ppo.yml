@@ -8,7 +8,7 @@ SupercavDepth-v0:
   # PID on selection episodes no validation or benchmark run uses, the run keeps the one with
   # the fewest near misses (|α| above 0.95 α_S, the α-limit endings among them), then the
   # lowest nominal RMS (train/selection.py). Single runs of this recipe end up to 18 of 5000
-  # randomised validation episodes (the eight candidates validated so), and 4 of 34 are behind
+  # randomised validation episodes (the eight candidates validated so), and 5 of 38 are behind
   # the PID on the nominal selection episodes; the choice keeps one ahead of the PID that ends
   # few. rl-zoo3 does not know this key (delete it there: one run).
   candidates: 2
@@ -17,7 +17,7 @@ SupercavDepth-v0:
   # They are chosen before the one-step-delayed observation shows how much α the vehicle's
   # rudder makes, and a bold opening took vehicles near the edge of the randomisation box past
   # the α-limit at step 3 to 5: without the limit the kept runs of 25 seeds ended 157 of 125 000
-  # randomised validation episodes, with it those of 17 seeds end 17 of 85 000, at a price of
+  # randomised validation episodes, with it those of 19 seeds end 19 of 95 000, at a price of
   # about 0.8 mm of nominal margin over the PID (docs/agents.md). rl-zoo3 does not know this
   # key either.
   opening_limit: {steps: 3, bound: 0.4}
