@@ -248,6 +248,11 @@ def test_training_env_kwargs_of_the_scenarios():
     from train.config import build_env_kwargs
     assert sweep.training_env_kwargs("nominal") == {"domain_randomization": False}
     assert sweep.training_env_kwargs("randomised") == {"domain_randomization": True}
+    assert sweep.training_env_kwargs("randomised", "ppo") == {"domain_randomization": True}
+    # sac.yml trains on a box of its own (delays of up to two steps): a trial keeps it
+    assert sweep.training_env_kwargs("randomised", "sac") == {
+        "domain_randomization": {"observation_delay": 2}}
+    assert sweep.training_env_kwargs("nominal", "sac") == {"domain_randomization": False}
     assert sweep.training_env_kwargs("paper_sampling") == {"domain_randomization": False,
                                                            "control_period": 0.24}
     booster = sweep.training_env_kwargs("booster")

@@ -134,8 +134,15 @@ def test_shipped_hyperparams_parse(name):
     assert isinstance(cfg.algo_kwargs["policy_kwargs"], dict)
     kwargs = build_env_kwargs(cfg.env_kwargs)
     assert kwargs.get("control_period", 0.02) == (0.24 if period else 0.02)
-    # the 240 ms recipes train on the paper_sampling scenario's nominal vehicle
-    assert kwargs.get("domain_randomization", False) is (not period)
+    # the 240 ms recipes train on the paper_sampling scenario's nominal vehicle; the 20 ms ones
+    # randomise, SAC's with observation delays of up to two steps and 8 of its 32 envs nominal
+    randomisation = kwargs.get("domain_randomization", False)
+    if period:
+        assert randomisation is False and cfg.nominal_envs == 0
+    elif algo == "sac":
+        assert randomisation == {"observation_delay": 2} and cfg.nominal_envs == 8
+    else:
+        assert randomisation is True and cfg.nominal_envs == 0
     assert cfg.candidates == {"ppo": 2, "sac": 2}.get(name, 1)
 
 

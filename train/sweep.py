@@ -8,7 +8,7 @@ several candidates per seed (`train.selection`), a sweep over run seeds measures
 recipe chooses among, each with its Tune checkpoints. The trial's environment is its scenario's
 (`train.benchmark.SCENARIOS`) over the YAML's ``env_kwargs``. ``domain_randomization`` is set
 explicitly from the scenario, so PPO's YAML default (randomised) does not carry over into
-"nominal".
+"nominal"; in "randomised" a YAML's own box (sac.yml's longer delay) does.
 
 Layout of ``--out DIR`` (default ``runs/sweep``), with ``--name NAME`` (default ``sweep``):
 
@@ -196,12 +196,20 @@ def _trial_name_of(trial: Any) -> str:  # TuneConfig(trial_name_creator/trial_di
     return trial_name(config["algo"], config["scenario"], config["seed"])
 
 
-def training_env_kwargs(scenario: str) -> dict[str, Any]:
+def training_env_kwargs(scenario: str, algo: str | None = None) -> dict[str, Any]:
     """The plain env kwargs a trial of ``scenario`` trains on (given to ``train(env_kwargs=)``,
-    over the YAML's): the scenario's, with ``domain_randomization`` explicit."""
+    over the YAML's): the scenario's, with ``domain_randomization`` explicit. Where the scenario
+    randomises and ``algo``'s YAML trains on a box of its own (a ``domain_randomization``
+    mapping, e.g. sac.yml's longer observation delay), the trial trains on that box, as the
+    recipe does."""
     from .benchmark import scenario_kwargs
-    from .config import plain_env_kwargs
-    return {"domain_randomization": False, **plain_env_kwargs(scenario_kwargs(scenario))}
+    from .config import load_hyperparams, plain_env_kwargs
+    kwargs = {"domain_randomization": False, **plain_env_kwargs(scenario_kwargs(scenario))}
+    if kwargs["domain_randomization"] is True and algo is not None:
+        own = (load_hyperparams(algo).get("env_kwargs") or {}).get("domain_randomization")
+        if isinstance(own, dict):
+            kwargs["domain_randomization"] = dict(own)
+    return kwargs
 
 
 def total_timesteps(algo: str, timesteps: int | None) -> int:
@@ -271,7 +279,7 @@ def run_trial(config: dict[str, Any]) -> None:
     trial_dir = Path(config["experiment_dir"]) / trial_name(algo, scenario, seed)
     run_dir = trial_dir / RUN_FOLDER
     timesteps = total_timesteps(algo, config["timesteps"])
-    env_kwargs = training_env_kwargs(scenario)
+    env_kwargs = training_env_kwargs(scenario, algo)
     checkpoint_every = config["checkpoint_every"] or CHECKPOINT_EVERY
     start = time.perf_counter()
 

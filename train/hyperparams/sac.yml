@@ -1,25 +1,24 @@
 # SAC on SupercavDepth-v0, rl-baselines3-zoo format (keyed by env id). Used by `python -m train sac`
 # and by `python -m rl_zoo3.train --algo sac --env SupercavDepth-v0 --gym-packages supercav_env
-# --conf-file train/hyperparams/sac.yml` (delete the `candidates` line there: one run).
+# --conf-file train/hyperparams/sac.yml` (delete the `candidates` and `nominal_fraction` lines
+# there: one run, every env randomised).
 SupercavDepth-v0:
   # Two candidates per training seed (run seeds 2S and 2S + 1), trained side by side, one per
   # core (a SAC run keeps one core busy, so two take the wall-clock of one); the run keeps one
   # by ppo.yml's rule (train/selection.py): of those ahead of the PID on the selection
-  # episodes, the fewest near misses of the α-limit. Single runs end from none to 36 of 5000
-  # randomised validation episodes at the α-limit, and their near misses on the selection
-  # episodes rank them in much the same order (docs/agents.md).
+  # episodes, the fewest near misses of the α-limit.
   candidates: 2
   # 32 envs on the native vector env, one gradient step per 32 env steps: the budget is
-  # gradient steps (a SAC step, three nets and three Adam steps, costs about 6 ms at a batch of
-  # 256 and 10 ms at 1024 on one core, more in a slow hour: benchmarks/learner_cost.py; plus
-  # the env step and the replay sampling). 60 000
-  # steps of 512 over 1.92M env steps: 430 to 520 s per candidate on this 2-core machine,
-  # the two at once, and up to 960 s on a slow day (over the 10 minutes). Seeds that beat the
-  # PID on the nominal vehicle (validation episodes): 1 of 5 with 30 000 steps of 1024 (960k
-  # env steps), 4 of 7 with 50 000 of 1024, 7 of 7 with these 60 000 of 512; 60 000 of 1024
-  # (3 of 3) take 626 s, over the 10 minutes.
-  # Every seed and every variant tried: docs/agents.md.
+  # gradient steps, and a SAC step (three nets, three Adam steps) costs mostly PyTorch's time
+  # per operation, some of it per sample (benchmarks/learner_cost.py). 60 000 steps of 256
+  # over 1.92M env steps: 497 to 545 s for a seed, where a seed with minibatches of 512 took
+  # 671 s the same day, over the 10 minutes. 128 envs with four gradient steps per step (the
+  # same ratio) lost most of the nominal margin over the PID on the one run seed tried.
   n_envs: 32
+  # A quarter of the training envs (8) fly the nominal vehicle, the rest the randomised ones
+  # with the delay widened below: the longer delay costs nominal precision, these envs give it
+  # back (on the seed where the delay alone left SAC behind the PID on the nominal vehicle).
+  nominal_fraction: 0.25
   n_timesteps: !!float 1.92e6
   policy: 'MlpPolicy'
   # Rewards normalised (the replay buffer keeps raw rewards and scales them at sampling): raw
@@ -28,7 +27,7 @@ SupercavDepth-v0:
   learning_rate: lin_1e-3  # linear decay to 0: at a constant rate the final policy was worse
                            # than its own checkpoint at 400k steps (0.054 m against 0.038 m)
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 256
   learning_starts: 10000
   # A horizon of about 20 steps (0.4 s, the transient's length), and 8-step returns: with 0.98
   # and one-step returns the seeds spread from 0.037 to 0.070 m on the nominal vehicle; with
@@ -42,7 +41,11 @@ SupercavDepth-v0:
   # The default −1 for one action dimension: at −3 (a pre-tanh σ of about 0.012) the policy
   # had stopped exploring by 400k steps, and its checkpoints stopped improving there.
   target_entropy: -1.0
-  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))"
+  # Adam's fused CPU kernel: the same update as `foreach`, about 3 % faster.
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(fused=True))"
   env_kwargs:
     reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02}  # ppo.yml's
-    domain_randomization: true
+    # Observation delays of 0 to 2 control periods in training, where the randomised scenario
+    # draws 0 or 1: SAC's α-limit endings were a growing rudder oscillation on the delayed
+    # vehicles, and training on the longer delay removed them (docs/agents.md).
+    domain_randomization: {observation_delay: 2}

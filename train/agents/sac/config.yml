@@ -1,8 +1,8 @@
 algo: sac
 env_id: SupercavDepth-v0
-seed: 4
+seed: 0
 n_envs: 32
-nominal_envs: 0
+nominal_envs: 8
 vec: native
 total_timesteps: 1920000
 env_kwargs:
@@ -10,16 +10,18 @@ env_kwargs:
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
-  domain_randomization: true
+  domain_randomization:
+    observation_delay: 2
 hyperparams:
   candidates: 2
   n_envs: 32
+  nominal_fraction: 0.25
   n_timesteps: 1920000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   learning_rate: lin_1e-3
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 256
   learning_starts: 10000
   gamma: 0.95
   n_steps: 8
@@ -28,48 +30,49 @@ hyperparams:
   gradient_steps: 1
   ent_coef: auto
   target_entropy: -1.0
-  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))
+  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(fused=True))
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
-    domain_randomization: true
+    domain_randomization:
+      observation_delay: 2
 seeds:
   candidates:
-  - 8
-  - 9
+  - 0
+  - 1
   kept:
-    model: 9
-    train_envs_first_reset: 1009000..1009031
-    eval_callback_env: 900009
+    model: 1
+    train_envs_first_reset: 1001000..1001031
+    eval_callback_env: 900001
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 4 --out runs/SK2_s4 --no-progress-bar
-wall_clock_s: 489.4
+command: python -m train sac --seed 0 --out runs/SC/V5_s0 --no-progress-bar
+wall_clock_s: 492.5
 candidates:
 - folder: candidates/c0
-  seed: 8
-  wall_clock_s: 476.3
-  nominal_rms: 0.031083278314721564
+  seed: 0
+  wall_clock_s: 476.5
+  nominal_rms: 0.030195366223018105
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05005661585597555
-  randomised_alpha_endings: 4
-  randomised_near_misses: 6
-  nominal_pid_margin: -0.00030521437226507645
-  randomised_pid_margin: -0.025283541469611884
+  randomised_rms: 0.04975099915620924
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0012941770253495017
+  randomised_pid_margin: -0.02558384990635333
 - folder: candidates/c1
-  seed: 9
-  wall_clock_s: 475.7
-  nominal_rms: 0.027478172540951112
+  seed: 1
+  wall_clock_s: 484.0
+  nominal_rms: 0.02877676939599434
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.047269112656316566
+  randomised_rms: 0.04890799831006228
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: -0.004014501906210572
-  randomised_pid_margin: -0.028090184290540623
+  nominal_pid_margin: -0.003004250661210414
+  randomised_pid_margin: -0.026422833450770226
 chosen: 1
 selection:
   first_seed: 800000

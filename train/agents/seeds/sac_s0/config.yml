@@ -2,7 +2,7 @@ algo: sac
 env_id: SupercavDepth-v0
 seed: 0
 n_envs: 32
-nominal_envs: 0
+nominal_envs: 8
 vec: native
 total_timesteps: 1920000
 env_kwargs:
@@ -10,16 +10,18 @@ env_kwargs:
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
-  domain_randomization: true
+  domain_randomization:
+    observation_delay: 2
 hyperparams:
   candidates: 2
   n_envs: 32
+  nominal_fraction: 0.25
   n_timesteps: 1920000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   learning_rate: lin_1e-3
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 256
   learning_starts: 10000
   gamma: 0.95
   n_steps: 8
@@ -28,49 +30,50 @@ hyperparams:
   gradient_steps: 1
   ent_coef: auto
   target_entropy: -1.0
-  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))
+  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(fused=True))
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
-    domain_randomization: true
+    domain_randomization:
+      observation_delay: 2
 seeds:
   candidates:
   - 0
   - 1
   kept:
-    model: 0
-    train_envs_first_reset: 1000000..1000031
-    eval_callback_env: 900000
+    model: 1
+    train_envs_first_reset: 1001000..1001031
+    eval_callback_env: 900001
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 0 --out runs/SK2_s0 --no-progress-bar
-wall_clock_s: 29.7
+command: python -m train sac --seed 0 --out runs/SC/V5_s0 --no-progress-bar
+wall_clock_s: 492.5
 candidates:
 - folder: candidates/c0
   seed: 0
-  wall_clock_s: 487.7
-  nominal_rms: 0.0267993481049964
+  wall_clock_s: 476.5
+  nominal_rms: 0.030195366223018105
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.045767606235780876
-  randomised_alpha_endings: 2
-  randomised_near_misses: 4
-  nominal_pid_margin: -0.00479957799704578
-  randomised_pid_margin: -0.029517345387319354
+  randomised_rms: 0.04975099915620924
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0012941770253495017
+  randomised_pid_margin: -0.02558384990635333
 - folder: candidates/c1
   seed: 1
-  wall_clock_s: 489.7
-  nominal_rms: 0.027380489754156075
+  wall_clock_s: 484.0
+  nominal_rms: 0.02877676939599434
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04803167811258952
-  randomised_alpha_endings: 3
-  randomised_near_misses: 7
-  nominal_pid_margin: -0.0042148266053709795
-  randomised_pid_margin: -0.027326273140475157
-chosen: 0
+  randomised_rms: 0.04890799831006228
+  randomised_alpha_endings: 0
+  randomised_near_misses: 0
+  nominal_pid_margin: -0.003004250661210414
+  randomised_pid_margin: -0.026422833450770226
+chosen: 1
 selection:
   first_seed: 800000
   episodes:

@@ -2,7 +2,7 @@ algo: sac
 env_id: SupercavDepth-v0
 seed: 1
 n_envs: 32
-nominal_envs: 0
+nominal_envs: 8
 vec: native
 total_timesteps: 1920000
 env_kwargs:
@@ -10,16 +10,18 @@ env_kwargs:
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
-  domain_randomization: true
+  domain_randomization:
+    observation_delay: 2
 hyperparams:
   candidates: 2
   n_envs: 32
+  nominal_fraction: 0.25
   n_timesteps: 1920000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   learning_rate: lin_1e-3
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 256
   learning_starts: 10000
   gamma: 0.95
   n_steps: 8
@@ -28,49 +30,50 @@ hyperparams:
   gradient_steps: 1
   ent_coef: auto
   target_entropy: -1.0
-  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))
+  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(fused=True))
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
-    domain_randomization: true
+    domain_randomization:
+      observation_delay: 2
 seeds:
   candidates:
   - 2
   - 3
   kept:
-    model: 3
-    train_envs_first_reset: 1003000..1003031
-    eval_callback_env: 900003
+    model: 2
+    train_envs_first_reset: 1002000..1002031
+    eval_callback_env: 900002
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 1 --out runs/SK2_s1 --no-progress-bar
-wall_clock_s: 19.8
+command: python -m train sac --seed 1 --out runs/SC/V5_s1 --no-progress-bar
+wall_clock_s: 509.9
 candidates:
 - folder: candidates/c0
   seed: 2
-  wall_clock_s: 487.7
-  nominal_rms: 0.02892999130035796
+  wall_clock_s: 501.7
+  nominal_rms: 0.02881775667811361
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.047683635950150946
+  randomised_rms: 0.05015022476233797
   randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  nominal_pid_margin: -0.002501402025861821
-  randomised_pid_margin: -0.02767726626224615
+  randomised_near_misses: 0
+  nominal_pid_margin: -0.00279440956395583
+  randomised_pid_margin: -0.025239675179025558
 - folder: candidates/c1
   seed: 3
-  wall_clock_s: 498.8
-  nominal_rms: 0.029552933466192227
+  wall_clock_s: 499.6
+  nominal_rms: 0.030365428298442788
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.052477844136096664
+  randomised_rms: 0.05016053134230404
   randomised_alpha_endings: 0
-  randomised_near_misses: 1
-  nominal_pid_margin: -0.001686805530277802
-  randomised_pid_margin: -0.022925506504182055
-chosen: 1
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.001322200910458685
+  randomised_pid_margin: -0.02519094713287843
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

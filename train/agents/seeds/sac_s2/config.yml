@@ -2,7 +2,7 @@ algo: sac
 env_id: SupercavDepth-v0
 seed: 2
 n_envs: 32
-nominal_envs: 0
+nominal_envs: 8
 vec: native
 total_timesteps: 1920000
 env_kwargs:
@@ -10,16 +10,18 @@ env_kwargs:
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
-  domain_randomization: true
+  domain_randomization:
+    observation_delay: 2
 hyperparams:
   candidates: 2
   n_envs: 32
+  nominal_fraction: 0.25
   n_timesteps: 1920000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   learning_rate: lin_1e-3
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 256
   learning_starts: 10000
   gamma: 0.95
   n_steps: 8
@@ -28,49 +30,50 @@ hyperparams:
   gradient_steps: 1
   ent_coef: auto
   target_entropy: -1.0
-  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))
+  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(fused=True))
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
-    domain_randomization: true
+    domain_randomization:
+      observation_delay: 2
 seeds:
   candidates:
   - 4
   - 5
   kept:
-    model: 4
-    train_envs_first_reset: 1004000..1004031
-    eval_callback_env: 900004
+    model: 5
+    train_envs_first_reset: 1005000..1005031
+    eval_callback_env: 900005
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 2 --out runs/SK2_s2 --no-progress-bar
-wall_clock_s: 21.3
+command: python -m train sac --seed 2 --out runs/SC/V5b_s2 --no-progress-bar
+wall_clock_s: 9.1
 candidates:
 - folder: candidates/c0
   seed: 4
-  wall_clock_s: 496.0
-  nominal_rms: 0.027543164047542888
+  wall_clock_s: 531.0
+  nominal_rms: 0.037532763604647856
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04705007543060661
-  randomised_alpha_endings: 3
-  randomised_near_misses: 7
-  nominal_pid_margin: -0.0039383988903189
-  randomised_pid_margin: -0.02824025545517704
+  randomised_rms: 0.05429163952548207
+  randomised_alpha_endings: 0
+  randomised_near_misses: 0
+  nominal_pid_margin: 0.006629921354288153
+  randomised_pid_margin: -0.021079703951906247
 - folder: candidates/c1
   seed: 5
-  wall_clock_s: 452.8
-  nominal_rms: 0.02795632589705079
+  wall_clock_s: 530.3
+  nominal_rms: 0.029095555874572306
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04889162979854643
-  randomised_alpha_endings: 6
-  randomised_near_misses: 13
-  nominal_pid_margin: -0.0034581890862259504
-  randomised_pid_margin: -0.026325870197693016
-chosen: 0
+  randomised_rms: 0.048333702954721974
+  randomised_alpha_endings: 0
+  randomised_near_misses: 0
+  nominal_pid_margin: -0.0025649604741409975
+  randomised_pid_margin: -0.027059298952421523
+chosen: 1
 selection:
   first_seed: 800000
   episodes:

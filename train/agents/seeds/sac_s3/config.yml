@@ -2,7 +2,7 @@ algo: sac
 env_id: SupercavDepth-v0
 seed: 3
 n_envs: 32
-nominal_envs: 0
+nominal_envs: 8
 vec: native
 total_timesteps: 1920000
 env_kwargs:
@@ -10,16 +10,18 @@ env_kwargs:
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
-  domain_randomization: true
+  domain_randomization:
+    observation_delay: 2
 hyperparams:
   candidates: 2
   n_envs: 32
+  nominal_fraction: 0.25
   n_timesteps: 1920000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   learning_rate: lin_1e-3
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 256
   learning_starts: 10000
   gamma: 0.95
   n_steps: 8
@@ -28,13 +30,14 @@ hyperparams:
   gradient_steps: 1
   ent_coef: auto
   target_entropy: -1.0
-  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))
+  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(fused=True))
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
-    domain_randomization: true
+    domain_randomization:
+      observation_delay: 2
 seeds:
   candidates:
   - 6
@@ -45,31 +48,31 @@ seeds:
     eval_callback_env: 900007
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 3 --out runs/SK2_s3 --no-progress-bar
-wall_clock_s: 502.6
+command: python -m train sac --seed 3 --out runs/SC/V5_s3 --no-progress-bar
+wall_clock_s: 478.5
 candidates:
 - folder: candidates/c0
   seed: 6
-  wall_clock_s: 450.7
-  nominal_rms: 0.02884235591826147
+  wall_clock_s: 470.1
+  nominal_rms: 0.03321648601936393
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04989339930299627
-  randomised_alpha_endings: 5
-  randomised_near_misses: 9
-  nominal_pid_margin: -0.0029502992403631243
-  randomised_pid_margin: -0.025372946347446933
-- folder: candidates/c1
-  seed: 7
-  wall_clock_s: 482.4
-  nominal_rms: 0.027652775648680863
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  randomised_rms: 0.04637865142718705
+  randomised_rms: 0.049685586933585296
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: -0.003697519106561661
-  randomised_pid_margin: -0.02900020695703646
+  nominal_pid_margin: 0.0021135013158325934
+  randomised_pid_margin: -0.025605452467028937
+- folder: candidates/c1
+  seed: 7
+  wall_clock_s: 466.0
+  nominal_rms: 0.03186191168939877
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  randomised_rms: 0.04947719865371675
+  randomised_alpha_endings: 0
+  randomised_near_misses: 0
+  nominal_pid_margin: 0.0006748770554027346
+  randomised_pid_margin: -0.025879794162105604
 chosen: 1
 selection:
   first_seed: 800000

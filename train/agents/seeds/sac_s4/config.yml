@@ -2,7 +2,7 @@ algo: sac
 env_id: SupercavDepth-v0
 seed: 4
 n_envs: 32
-nominal_envs: 0
+nominal_envs: 8
 vec: native
 total_timesteps: 1920000
 env_kwargs:
@@ -10,16 +10,18 @@ env_kwargs:
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
-  domain_randomization: true
+  domain_randomization:
+    observation_delay: 2
 hyperparams:
   candidates: 2
   n_envs: 32
+  nominal_fraction: 0.25
   n_timesteps: 1920000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
   learning_rate: lin_1e-3
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 256
   learning_starts: 10000
   gamma: 0.95
   n_steps: 8
@@ -28,49 +30,50 @@ hyperparams:
   gradient_steps: 1
   ent_coef: auto
   target_entropy: -1.0
-  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(foreach=True))
+  policy_kwargs: dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(fused=True))
   env_kwargs:
     reward_weights:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
-    domain_randomization: true
+    domain_randomization:
+      observation_delay: 2
 seeds:
   candidates:
   - 8
   - 9
   kept:
-    model: 9
-    train_envs_first_reset: 1009000..1009031
-    eval_callback_env: 900009
+    model: 8
+    train_envs_first_reset: 1008000..1008031
+    eval_callback_env: 900008
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 4 --out runs/SK2_s4 --no-progress-bar
-wall_clock_s: 489.4
+command: python -m train sac --seed 4 --out runs/SC/V5_s4 --no-progress-bar
+wall_clock_s: 469.3
 candidates:
 - folder: candidates/c0
   seed: 8
-  wall_clock_s: 476.3
-  nominal_rms: 0.031083278314721564
+  wall_clock_s: 461.0
+  nominal_rms: 0.028573090504756517
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05005661585597555
-  randomised_alpha_endings: 4
-  randomised_near_misses: 6
-  nominal_pid_margin: -0.00030521437226507645
-  randomised_pid_margin: -0.025283541469611884
+  randomised_rms: 0.04958977420752575
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0030377819215139414
+  randomised_pid_margin: -0.025760102151935076
 - folder: candidates/c1
   seed: 9
-  wall_clock_s: 475.7
-  nominal_rms: 0.027478172540951112
+  wall_clock_s: 451.3
+  nominal_rms: 0.037664557246362716
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.047269112656316566
+  randomised_rms: 0.054334774613044416
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: -0.004014501906210572
-  randomised_pid_margin: -0.028090184290540623
-chosen: 1
+  nominal_pid_margin: 0.006842964726609672
+  randomised_pid_margin: -0.021007826210882558
+chosen: 0
 selection:
   first_seed: 800000
   episodes:
