@@ -1,6 +1,6 @@
 algo: sac
 env_id: SupercavDepth-v0
-seed: 0
+seed: 28
 n_envs: 32
 nominal_envs: 8
 vec: native
@@ -40,39 +40,39 @@ hyperparams:
       observation_delay: 2
 seeds:
   candidates:
-  - 0
-  - 1
+  - 56
+  - 57
   kept:
-    model: 1
-    train_envs_first_reset: 1001000..1001031
-    eval_callback_env: 900001
+    model: 57
+    train_envs_first_reset: 1057000..1057031
+    eval_callback_env: 900057
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 0 --out runs/SC/V5_s0 --no-progress-bar
-wall_clock_s: 492.5
+command: python -m train sac --seed 28 --out runs/sac_s28 --no-progress-bar
+wall_clock_s: 542.0
 candidates:
 - folder: candidates/c0
-  seed: 0
-  wall_clock_s: 476.5
-  nominal_rms: 0.030195366223018105
+  seed: 56
+  wall_clock_s: 528.0
+  nominal_rms: 0.03101782485320335
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04975099915620924
-  randomised_alpha_endings: 0
+  randomised_rms: 0.05273066304844178
+  randomised_alpha_endings: 1
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0012941770253495017
-  randomised_pid_margin: -0.02558384990635333
+  nominal_pid_margin: -0.00025859286504686745
+  randomised_pid_margin: -0.02257975464228856
 - folder: candidates/c1
-  seed: 1
-  wall_clock_s: 484.0
-  nominal_rms: 0.02877676939599434
+  seed: 57
+  wall_clock_s: 531.0
+  nominal_rms: 0.02768523589590919
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04890799831006228
+  randomised_rms: 0.046044470845785425
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: -0.003004250661210414
-  randomised_pid_margin: -0.026422833450770226
+  nominal_pid_margin: -0.004032550639773673
+  randomised_pid_margin: -0.029302435246038518
 chosen: 1
 selection:
   first_seed: 800000
