@@ -11,7 +11,7 @@ SupercavDepth-v0:
   # 32 envs on the native vector env, one gradient step per 32 env steps: the budget is
   # gradient steps, and a SAC step (three nets, three Adam steps) costs mostly PyTorch's time
   # per operation, some of it per sample (benchmarks/learner_cost.py). 60 000 steps of 256
-  # over 1.92M env steps: 497 to 545 s for a seed, where a seed with minibatches of 512 took
+  # over 1.92M env steps: 473 to 546 s for a seed, where a seed with minibatches of 512 took
   # 671 s the same day, over the 10 minutes. 128 envs with four gradient steps per step (the
   # same ratio) lost most of the nominal margin over the PID on the one run seed tried.
   n_envs: 32
@@ -47,5 +47,6 @@ SupercavDepth-v0:
     reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02}  # ppo.yml's
     # Observation delays of 0 to 2 control periods in training, where the randomised scenario
     # draws 0 or 1: SAC's α-limit endings were a growing rudder oscillation on the delayed
-    # vehicles, and training on the longer delay removed them (docs/agents.md).
+    # vehicles; trained on the longer delay, nine seeds' kept runs end 4 of 45 000 randomised
+    # validation episodes, where the recipe before's 24 ended 112 of 120 000 (docs/agents.md).
     domain_randomization: {observation_delay: 2}
