@@ -66,21 +66,22 @@ def _recipe(algo: str):
     from train.config import load_hyperparams, parse_hyperparams
 
     cfg = parse_hyperparams(load_hyperparams(algo))
-    if cfg.privileged_critic or cfg.previous_action or cfg.frame_stack != 1 or cfg.nominal_envs:
+    if cfg.privileged_critic or cfg.previous_action or cfg.frame_stack != 1:
         raise ValueError(f"{algo}.yml uses an option this benchmark does not build (privileged "
-                         "critic, previous action, frame stack or nominal envs)")
+                         "critic, previous action or frame stack)")
     return cfg
 
 
 def _venv(cfg, env_id: str, seed: int):
-    """The recipe's training VecEnv on ``env_id`` (Pendulum: SB3's DummyVecEnv), normalised."""
+    """The recipe's training VecEnv on ``env_id``, its nominal envs included (Pendulum: SB3's
+    DummyVecEnv), normalised."""
     from stable_baselines3.common.env_util import make_vec_env as sb3_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
     from train.training import make_vec_env
 
     if env_id == supercav_env.ENV_ID:
-        venv = make_vec_env(cfg.n_envs, cfg.env_kwargs, seed)
+        venv = make_vec_env(cfg.n_envs, cfg.env_kwargs, seed, nominal_envs=cfg.nominal_envs)
     else:
         venv = sb3_vec_env(env_id, n_envs=cfg.n_envs, seed=seed)
     return VecNormalize(venv, **cfg.normalize)
