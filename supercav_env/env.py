@@ -124,14 +124,16 @@ class SupercavDepthEnv(gym.Env[np.ndarray, np.ndarray]):
 
     With r = Δt / 20 ms, e = h − h_c, a the action and α̂ the largest |α| within the step:
 
-        depth       = −min((e / 0.5 m)², 4) · r
+        depth       = −(min((e / 0.5 m)², 4) + w_L · min(|e| / 0.5 m, 2)) · r
         alpha       = −clip((α̂/α_S − 0.6) / 0.4, 0, 1)² · r
         rudder_rate = −0.01 · (a − a_prev)² · r
-        termination = −(steps left + 1) · (4 + 1 + 0.04) · r · w_T    on termination only
+        termination = −(steps left + 1) · (4 + 2 w_L + 1 + 0.04) · r · w_T    on termination only
 
     The reward is their sum; `info["reward_terms"]` holds each. The termination penalty is the
     worst cost of every remaining step (times `termination_weight` w_T, 1 by default), so
-    ending an episode early never pays. Weights: `supercav_env.params.RewardWeights`.
+    ending an episode early never pays. The linear depth term (`depth_linear` w_L, 0 by
+    default) keeps a slope at the target, where the square's vanishes. Weights:
+    `supercav_env.params.RewardWeights`.
 
     ## Starting State
 

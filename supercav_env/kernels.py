@@ -70,6 +70,8 @@ TASK_CONSTANTS = np.dtype([
     ("n_steps", np.float64),  # steps per episode (a float: the step counters are float64)
     ("depth_scale", np.float64),  # m, e in the depth term (e / depth_scale)²
     ("depth_cap", np.float64),  # -, cap of that square
+    ("depth_linear", np.float64),  # -, weight of the linear depth term |e| / depth_scale
+    ("depth_root_cap", np.float64),  # -, √depth_cap, cap of |e| / depth_scale in that term
     ("alpha_margin", np.float64),  # -, fraction of α_S where the α penalty starts
     ("alpha_weight", np.float64),  # -, weight of the α penalty
     ("rate_weight", np.float64),  # -, weight of the rudder-rate penalty
@@ -408,6 +410,7 @@ def step_task(state: np.ndarray, peak: np.ndarray, action: np.ndarray, command: 
     limit, radius, band = r.alpha_limit, r.body_radius, r.depth_band
     alpha_ends = r.terminate_alpha != 0.0
     dt_ratio, margin, cap = r.dt_ratio, r.alpha_margin, r.depth_cap
+    w_linear, root_cap = r.depth_linear, r.depth_root_cap
     inv_scale, inv_limit, inv_span = r.inv_depth_scale, r.inv_alpha_limit, r.inv_margin_span
     w_alpha, w_rate, worst = r.alpha_weight, r.rate_weight, r.worst
     for i in range(n):
@@ -430,7 +433,8 @@ def step_task(state: np.ndarray, peak: np.ndarray, action: np.ndarray, command: 
         t_end[i] = -(n_steps - n_i + 1) * worst if cause[i] > 0 else 0.0
     for i in range(n):
         e = error[i] * inv_scale
-        t_depth[i] = 0.0 if hold[i] else -min(e * e, cap) * dt_ratio
+        square_and_line = min(e * e, cap) + w_linear * min(abs(e), root_cap)
+        t_depth[i] = 0.0 if hold[i] else -square_and_line * dt_ratio
     for i in range(n):
         excess = min(max((peak[i] * inv_limit - margin) * inv_span, 0.0), 1.0)
         t_alpha[i] = 0.0 if hold[i] else -w_alpha * (excess * excess) * dt_ratio

@@ -291,6 +291,10 @@ class RewardWeights:
     """m: depth error that costs 1 per 20 ms."""
     depth_cap: float = 4.0
     """-: cap of the depth term per 20 ms (reached at 2 × depth_scale), keeps the reward bounded."""
+    depth_linear: float = 0.0
+    """-: weight of a linear depth term w · min(|e| / depth_scale, √depth_cap) per 20 ms beside
+    the square. The square's slope vanishes at the target, so a steady offset of a few mm costs
+    almost nothing; the linear term keeps a slope there. 0: the square alone."""
     alpha_margin: float = 0.6
     """-: fraction of α_S above which |α| starts to cost."""
     alpha_weight: float = 1.0

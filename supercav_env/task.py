@@ -84,14 +84,17 @@ class Task:
         object.__setattr__(self, "dt_ratio", dt_ratio)
         # The largest cost one step can have; the termination penalty charges it for every step
         # left (times termination_weight, 1 by default), so ending an episode early never pays.
-        worst = (w.depth_cap + w.alpha_weight + 4.0 * w.rudder_rate_weight) * dt_ratio
+        root_cap = math.sqrt(w.depth_cap)
+        worst = (w.depth_cap + w.depth_linear * root_cap + w.alpha_weight
+                 + 4.0 * w.rudder_rate_weight) * dt_ratio
         object.__setattr__(self, "worst_step_cost", worst)
         worst = worst * w.termination_weight  # exact at the default 1.0
         consts = kernels.task_constants(
             dt=self.control_period, integral_limit=INTEGRAL_LIMIT, alpha_limit=p.alpha_limit,
             body_radius=p.body_radius, depth_band=DEPTH_BAND,
             terminate_alpha=float(self.terminate_on_alpha_limit), n_steps=float(self.n_steps),
-            depth_scale=w.depth_scale, depth_cap=w.depth_cap, alpha_margin=w.alpha_margin,
+            depth_scale=w.depth_scale, depth_cap=w.depth_cap, depth_linear=w.depth_linear,
+            depth_root_cap=root_cap, alpha_margin=w.alpha_margin,
             alpha_weight=w.alpha_weight, rate_weight=w.rudder_rate_weight, dt_ratio=dt_ratio,
             worst=worst, bound=OBSERVATION_BOUND, k0=float(k_0), kauth=p.rudder_authority,
             inv_depth_scale=1.0 / w.depth_scale, inv_alpha_limit=1.0 / p.alpha_limit,

@@ -330,6 +330,31 @@ def test_domain_randomization_starts_at_the_drawn_trim_and_delays() -> None:
             assert not np.array_equal(obs1, obs0)
 
 
+@pytest.mark.parametrize("depth", [2.01, 2.3, 4.0])
+def test_the_linear_depth_term_adds_its_slope_and_caps_where_the_square_does(depth: float) -> None:
+    """depth_linear 0.2: the depth term is −(min((e/0.5)², 4) + 0.2 · min(|e|/0.5, 2)) per 20 ms
+    (e = 10 mm: −0.0004 − 0.004), in the single env and in the native vector env; the
+    termination penalty's worst step cost grows by 0.2 · 2."""
+    weights = {"depth_linear": 0.2}
+    env = SupercavDepthEnv(reward_weights=weights)
+    plain = SupercavDepthEnv()
+    _, info = env.reset(seed=0, options={"state": {"depth": depth}})
+    _, _, _, _, info = env.step(np.zeros(1, np.float32))
+    plain.reset(seed=0, options={"state": {"depth": depth}})
+    _, _, _, _, plain_info = plain.step(np.zeros(1, np.float32))
+    e = info["depth_error"] / 0.5
+    assert info["depth_error"] == plain_info["depth_error"]
+    expected = -(min(e * e, 4.0) + 0.2 * min(abs(e), 2.0))
+    assert info["reward_terms"]["depth"] == pytest.approx(expected, rel=1e-12)
+    assert info["reward_terms"]["depth"] < plain_info["reward_terms"]["depth"]
+    assert env.unwrapped.task.worst_step_cost == pytest.approx(4.0 + 0.4 + 1.0 + 0.04, rel=1e-15)
+    vec = gym.make_vec("SupercavDepth-v0", num_envs=1, reward_weights=weights)
+    vec.reset(seed=0, options={"state": {"depth": depth}})
+    _, reward, _, _, vinfo = vec.step(np.zeros((1, 1), np.float32))
+    assert vinfo["depth_error"][0] == info["depth_error"]
+    assert reward[0] == pytest.approx(sum(info["reward_terms"].values()), rel=0, abs=1e-15)
+
+
 @pytest.mark.parametrize("value, error, message", [
     ({"speed": 1.5}, ValueError, r"domain_randomization\['speed'\] must be in \[0, 1\)"),
     ({"mass": -0.1}, ValueError, r"domain_randomization\['mass'\]"),

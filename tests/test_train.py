@@ -143,6 +143,9 @@ def test_shipped_hyperparams_parse(name):
         assert randomisation == {"observation_delay": 2} and cfg.nominal_envs == 8
     else:
         assert randomisation is True and cfg.nominal_envs == 0
+    # SAC's 20 ms recipe adds the linear depth term to ppo.yml's weights
+    weights = kwargs.get("reward_weights", RewardWeights())
+    assert weights.depth_linear == (0.2 if name == "sac" else 0.0)
     assert cfg.candidates == {"ppo": 2, "sac": 2}.get(name, 1)
 
 
@@ -304,7 +307,8 @@ def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
                 progress_bar=False, eval_every=10_000, checkpoint_every=10_000)
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["resumed_at_timesteps"] == 256 and config["total_timesteps"] >= 512
-    assert (out / "model.zip").is_file() and config["wall_clock_s"] > 0
+    # filled in at the end (256 steps can round to 0.0 s on a fast machine)
+    assert (out / "model.zip").is_file() and config["wall_clock_s"] >= 0.0
 
 
 def test_sac_keeps_the_replay_buffer_of_its_newest_checkpoint_only(tmp_path):
@@ -695,3 +699,32 @@ def test_across_seeds_pairs_each_seed_with_the_pid(tmp_path, tiny_run):
     assert row["rms_ci95"] == 0.0  # two identical agents
     assert row["worst_rms"] == pytest.approx(row["rms_mean"])
     assert "| nominal | ppo | 3,11 |" in seeds_table(rows)
+
+
+def test_the_mode_flags_are_skipped_only_where_no_module_reads_them() -> None:
+    """SB3's SAC and PPO MLP policies compute the same whether or not their train/eval flags are
+    set (a short SAC run gives the same parameters bit for bit), so training skips setting
+    them; a policy with a Dropout layer keeps them."""
+    import torch
+    from stable_baselines3 import PPO, SAC
+
+    from train.training import _mode_blind
+
+    def trained(skip: bool) -> list[torch.Tensor]:
+        model = SAC("MlpPolicy", gym.make("SupercavDepth-v0"), learning_starts=50, batch_size=32,
+                    seed=0, policy_kwargs=dict(net_arch=[16, 16]))
+        if skip:
+            model.policy.set_training_mode = lambda mode: None
+        model.learn(150)
+        return [p.detach().clone() for p in model.policy.parameters()]
+
+    assert all(torch.equal(a, b) for a, b in zip(trained(False), trained(True), strict=True))
+    sac = SAC("MlpPolicy", gym.make("SupercavDepth-v0"), policy_kwargs=dict(net_arch=[16]))
+    ppo = PPO("MlpPolicy", gym.make("SupercavDepth-v0"), policy_kwargs=dict(net_arch=[16]))
+    assert _mode_blind(sac.policy) and _mode_blind(ppo.policy)
+    action_net = ppo.policy.action_net
+    ppo.policy.action_net = torch.nn.Sequential(torch.nn.Dropout(0.1), action_net)
+    assert not _mode_blind(ppo.policy)
+    # a torch module that reads the flag itself (attention dropout), children and all
+    ppo.policy.action_net = torch.nn.Sequential(torch.nn.MultiheadAttention(16, 2, dropout=0.1))
+    assert not _mode_blind(ppo.policy)

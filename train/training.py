@@ -203,6 +203,9 @@ def _same_numbers_less_time(model: Any) -> Iterator[None]:
       checks only raise; a non-finite action still raises in the env.
     * PPO's Adam with ``foreach=True``: on CPU the same per-tensor kernels in the same order as
       the default loop, with less Python overhead (about 40 % of the optimizer step).
+    * No walk through the modules to set their train/eval flag where no module reads it
+      (`_mode_blind`): SB3's off-policy loop sets it three times per gradient step, about 5 %
+      of a SAC run.
     """
     import torch
     from stable_baselines3 import PPO
@@ -211,6 +214,9 @@ def _same_numbers_less_time(model: Any) -> Iterator[None]:
     if isinstance(model, PPO) and isinstance(model.policy.optimizer, torch.optim.Adam):
         for group in model.policy.optimizer.param_groups:
             group["foreach"] = True
+    blind = _mode_blind(model.policy)
+    if blind:
+        model.policy.set_training_mode = lambda mode: None  # an instance attribute, removed below
     validate = torch.distributions.Distribution._validate_args
     torch.distributions.Distribution.set_default_validate_args(False)
     try:
@@ -218,6 +224,28 @@ def _same_numbers_less_time(model: Any) -> Iterator[None]:
             yield
     finally:
         torch.distributions.Distribution.set_default_validate_args(validate)
+        if blind:
+            del model.policy.set_training_mode
+
+
+def _mode_blind(policy: Any) -> bool:
+    """Whether no module of ``policy`` computes differently in train and eval mode: every leaf
+    module is a Linear or one of torch's activations, and every other module is one of torch's
+    plain containers or a stable-baselines3 module (none of whose forward passes reads the
+    flag)."""
+    import torch.nn as nn
+
+    leaves = (nn.Linear, nn.Identity, nn.Flatten, nn.Tanh, nn.ReLU, nn.ELU, nn.LeakyReLU,
+              nn.SiLU, nn.GELU, nn.Softplus)
+    containers = (nn.Sequential, nn.ModuleList, nn.ModuleDict)
+    for module in policy.modules():
+        if next(module.children(), None) is None:
+            if not isinstance(module, leaves):
+                return False
+        elif not (isinstance(module, containers)
+                  or type(module).__module__.startswith("stable_baselines3.")):
+            return False
+    return True
 
 
 def command_line() -> str | None:

@@ -1,6 +1,6 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 60
+seed: 66
 n_envs: 32
 nominal_envs: 0
 vec: native
@@ -38,39 +38,39 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 120
-  - 121
+  - 132
+  - 133
   kept:
-    model: 120
-    train_envs_first_reset: 1120000..1120031
-    eval_callback_env: 900120
+    model: 132
+    train_envs_first_reset: 1132000..1132031
+    eval_callback_env: 900132
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 60 --out runs/ppo_s60 --no-progress-bar
-wall_clock_s: 231.5
+command: python -m train ppo --seed 66 --out runs/SC/PP_s66 --no-progress-bar
+wall_clock_s: 74.5
 candidates:
 - folder: candidates/c0
-  seed: 120
-  wall_clock_s: 212.4
-  nominal_rms: 0.029243348699994457
+  seed: 132
+  wall_clock_s: 69.9
+  nominal_rms: 0.02838759933211422
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.047576657956260926
+  randomised_rms: 0.04723773009453485
   randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  nominal_pid_margin: -0.0023913433527729512
-  randomised_pid_margin: -0.02772970759192287
+  randomised_near_misses: 3
+  nominal_pid_margin: -0.0034517896503266053
+  randomised_pid_margin: -0.028065481274975247
 - folder: candidates/c1
-  seed: 121
-  wall_clock_s: 219.2
-  nominal_rms: 0.02970140738762095
+  seed: 133
+  wall_clock_s: 69.3
+  nominal_rms: 0.03197783017462014
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.0486074688975642
-  randomised_alpha_endings: 2
-  randomised_near_misses: 6
-  nominal_pid_margin: -0.0019567343960142703
-  randomised_pid_margin: -0.026692845757663005
+  randomised_rms: 0.05195841136264183
+  randomised_alpha_endings: 1
+  randomised_near_misses: 4
+  nominal_pid_margin: 0.00032023989346873156
+  randomised_pid_margin: -0.023349521946248265
 chosen: 0
 selection:
   first_seed: 800000

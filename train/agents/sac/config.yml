@@ -1,12 +1,13 @@
 algo: sac
 env_id: SupercavDepth-v0
-seed: 28
+seed: 29
 n_envs: 32
 nominal_envs: 8
 vec: native
 total_timesteps: 1920000
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -36,44 +37,45 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization:
       observation_delay: 2
 seeds:
   candidates:
-  - 56
-  - 57
+  - 58
+  - 59
   kept:
-    model: 57
-    train_envs_first_reset: 1057000..1057031
-    eval_callback_env: 900057
+    model: 58
+    train_envs_first_reset: 1058000..1058031
+    eval_callback_env: 900058
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 28 --out runs/sac_s28 --no-progress-bar
-wall_clock_s: 542.0
+command: python -m train sac --seed 29 --out runs/SC/L2_s29 --no-progress-bar
+wall_clock_s: 388.8
 candidates:
 - folder: candidates/c0
-  seed: 56
-  wall_clock_s: 528.0
-  nominal_rms: 0.03101782485320335
+  seed: 58
+  wall_clock_s: 378.9
+  nominal_rms: 0.02747373950775593
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05273066304844178
-  randomised_alpha_endings: 1
-  randomised_near_misses: 2
-  nominal_pid_margin: -0.00025859286504686745
-  randomised_pid_margin: -0.02257975464228856
-- folder: candidates/c1
-  seed: 57
-  wall_clock_s: 531.0
-  nominal_rms: 0.02768523589590919
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  randomised_rms: 0.046044470845785425
+  randomised_rms: 0.04581807791286538
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: -0.004032550639773673
-  randomised_pid_margin: -0.029302435246038518
-chosen: 1
+  nominal_pid_margin: -0.004271221996005528
+  randomised_pid_margin: -0.029516203969456915
+- folder: candidates/c1
+  seed: 59
+  wall_clock_s: 371.7
+  nominal_rms: 0.02893147295404356
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  randomised_rms: 0.04917637716643906
+  randomised_alpha_endings: 0
+  randomised_near_misses: 1
+  nominal_pid_margin: -0.00266547721588891
+  randomised_pid_margin: -0.026219849479455163
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

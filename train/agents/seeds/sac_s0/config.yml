@@ -7,6 +7,7 @@ vec: native
 total_timesteps: 1920000
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -36,6 +37,7 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization:
       observation_delay: 2
 seeds:
@@ -43,37 +45,37 @@ seeds:
   - 0
   - 1
   kept:
-    model: 1
-    train_envs_first_reset: 1001000..1001031
-    eval_callback_env: 900001
+    model: 0
+    train_envs_first_reset: 1000000..1000031
+    eval_callback_env: 900000
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 0 --out runs/SC/V5_s0 --no-progress-bar
-wall_clock_s: 492.5
+command: python -m train sac --seed 0 --out runs/SC/L2_s0 --no-progress-bar
+wall_clock_s: 206.3
 candidates:
 - folder: candidates/c0
   seed: 0
-  wall_clock_s: 476.5
-  nominal_rms: 0.030195366223018105
+  wall_clock_s: 191.6
+  nominal_rms: 0.02783459612518826
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04975099915620924
-  randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  nominal_pid_margin: -0.0012941770253495017
-  randomised_pid_margin: -0.02558384990635333
-- folder: candidates/c1
-  seed: 1
-  wall_clock_s: 484.0
-  nominal_rms: 0.02877676939599434
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  randomised_rms: 0.04890799831006228
+  randomised_rms: 0.046261803691364366
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: -0.003004250661210414
-  randomised_pid_margin: -0.026422833450770226
-chosen: 1
+  nominal_pid_margin: -0.004012857019432889
+  randomised_pid_margin: -0.029046890498820727
+- folder: candidates/c1
+  seed: 1
+  wall_clock_s: 200.3
+  nominal_rms: 0.027071081281062188
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  randomised_rms: 0.04589064629807427
+  randomised_alpha_endings: 1
+  randomised_near_misses: 7
+  nominal_pid_margin: -0.004586151638464351
+  randomised_pid_margin: -0.029433109672771213
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

@@ -7,6 +7,7 @@ vec: native
 total_timesteps: 1920000
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -36,6 +37,7 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization:
       observation_delay: 2
 seeds:
@@ -48,31 +50,31 @@ seeds:
     eval_callback_env: 900002
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 1 --out runs/SC/V5_s1 --no-progress-bar
-wall_clock_s: 509.9
+command: python -m train sac --seed 1 --out runs/SC/L2_s1 --no-progress-bar
+wall_clock_s: 195.2
 candidates:
 - folder: candidates/c0
   seed: 2
-  wall_clock_s: 501.7
-  nominal_rms: 0.02881775667811361
+  wall_clock_s: 178.0
+  nominal_rms: 0.028861697873237432
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05015022476233797
+  randomised_rms: 0.04858032424113792
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: -0.00279440956395583
-  randomised_pid_margin: -0.025239675179025558
+  nominal_pid_margin: -0.0028883214143866033
+  randomised_pid_margin: -0.026744701030820935
 - folder: candidates/c1
   seed: 3
-  wall_clock_s: 499.6
-  nominal_rms: 0.030365428298442788
+  wall_clock_s: 189.9
+  nominal_rms: 0.029064540590929368
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05016053134230404
-  randomised_alpha_endings: 0
+  randomised_rms: 0.04950690549263706
+  randomised_alpha_endings: 1
   randomised_near_misses: 2
-  nominal_pid_margin: -0.001322200910458685
-  randomised_pid_margin: -0.02519094713287843
+  nominal_pid_margin: -0.0025590356739927543
+  randomised_pid_margin: -0.02586303084433865
 chosen: 0
 selection:
   first_seed: 800000

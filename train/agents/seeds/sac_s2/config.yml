@@ -7,6 +7,7 @@ vec: native
 total_timesteps: 1920000
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -36,6 +37,7 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization:
       observation_delay: 2
 seeds:
@@ -43,37 +45,37 @@ seeds:
   - 4
   - 5
   kept:
-    model: 5
-    train_envs_first_reset: 1005000..1005031
-    eval_callback_env: 900005
+    model: 4
+    train_envs_first_reset: 1004000..1004031
+    eval_callback_env: 900004
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 2 --out runs/SC/V5b_s2 --no-progress-bar
-wall_clock_s: 9.1
+command: python -m train sac --seed 2 --out runs/SC/L2_s2 --no-progress-bar
+wall_clock_s: 206.8
 candidates:
 - folder: candidates/c0
   seed: 4
-  wall_clock_s: 531.0
-  nominal_rms: 0.037532763604647856
+  wall_clock_s: 199.8
+  nominal_rms: 0.029140822319275627
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05429163952548207
+  randomised_rms: 0.04796789534029729
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: 0.006629921354288153
-  randomised_pid_margin: -0.021079703951906247
+  nominal_pid_margin: -0.002298936135906781
+  randomised_pid_margin: -0.027385787328914078
 - folder: candidates/c1
   seed: 5
-  wall_clock_s: 530.3
-  nominal_rms: 0.029095555874572306
+  wall_clock_s: 200.8
+  nominal_rms: 0.029638109755728104
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.048333702954721974
+  randomised_rms: 0.04968135696785486
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: -0.0025649604741409975
-  randomised_pid_margin: -0.027059298952421523
-chosen: 1
+  nominal_pid_margin: -0.0020382167214039767
+  randomised_pid_margin: -0.025664768067980615
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

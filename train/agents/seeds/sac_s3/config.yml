@@ -7,6 +7,7 @@ vec: native
 total_timesteps: 1920000
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -36,6 +37,7 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization:
       observation_delay: 2
 seeds:
@@ -43,37 +45,37 @@ seeds:
   - 6
   - 7
   kept:
-    model: 7
-    train_envs_first_reset: 1007000..1007031
-    eval_callback_env: 900007
+    model: 6
+    train_envs_first_reset: 1006000..1006031
+    eval_callback_env: 900006
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 3 --out runs/SC/V5_s3 --no-progress-bar
-wall_clock_s: 478.5
+command: python -m train sac --seed 3 --out runs/SC/L2_s3 --no-progress-bar
+wall_clock_s: 197.2
 candidates:
 - folder: candidates/c0
   seed: 6
-  wall_clock_s: 470.1
-  nominal_rms: 0.03321648601936393
+  wall_clock_s: 190.5
+  nominal_rms: 0.027775155876729327
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.049685586933585296
+  randomised_rms: 0.04727915296021055
   randomised_alpha_endings: 0
-  randomised_near_misses: 0
-  nominal_pid_margin: 0.0021135013158325934
-  randomised_pid_margin: -0.025605452467028937
+  randomised_near_misses: 1
+  nominal_pid_margin: -0.003921796220427166
+  randomised_pid_margin: -0.028043719352897005
 - folder: candidates/c1
   seed: 7
-  wall_clock_s: 466.0
-  nominal_rms: 0.03186191168939877
+  wall_clock_s: 191.3
+  nominal_rms: 0.02735546037640505
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04947719865371675
+  randomised_rms: 0.046444799147636474
   randomised_alpha_endings: 0
-  randomised_near_misses: 0
-  nominal_pid_margin: 0.0006748770554027346
-  randomised_pid_margin: -0.025879794162105604
-chosen: 1
+  randomised_near_misses: 4
+  nominal_pid_margin: -0.004409924477280727
+  randomised_pid_margin: -0.028921436273886
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

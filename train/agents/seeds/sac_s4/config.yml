@@ -7,6 +7,7 @@ vec: native
 total_timesteps: 1920000
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -36,6 +37,7 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization:
       observation_delay: 2
 seeds:
@@ -43,37 +45,37 @@ seeds:
   - 8
   - 9
   kept:
-    model: 8
-    train_envs_first_reset: 1008000..1008031
-    eval_callback_env: 900008
+    model: 9
+    train_envs_first_reset: 1009000..1009031
+    eval_callback_env: 900009
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 4 --out runs/SC/V5_s4 --no-progress-bar
-wall_clock_s: 469.3
+command: python -m train sac --seed 4 --out runs/SC/L2_s4 --no-progress-bar
+wall_clock_s: 200.4
 candidates:
 - folder: candidates/c0
   seed: 8
-  wall_clock_s: 461.0
-  nominal_rms: 0.028573090504756517
+  wall_clock_s: 193.4
+  nominal_rms: 0.03025728640720748
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04958977420752575
+  randomised_rms: 0.04890407892088931
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0030377819215139414
-  randomised_pid_margin: -0.025760102151935076
+  nominal_pid_margin: -0.0011239981084570296
+  randomised_pid_margin: -0.026432626754386495
 - folder: candidates/c1
   seed: 9
-  wall_clock_s: 451.3
-  nominal_rms: 0.037664557246362716
+  wall_clock_s: 192.1
+  nominal_rms: 0.02895497379588158
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.054334774613044416
+  randomised_rms: 0.04884068647934816
   randomised_alpha_endings: 0
   randomised_near_misses: 0
-  nominal_pid_margin: 0.006842964726609672
-  randomised_pid_margin: -0.021007826210882558
-chosen: 0
+  nominal_pid_margin: -0.002753868564910455
+  randomised_pid_margin: -0.026499129341471646
+chosen: 1
 selection:
   first_seed: 800000
   episodes:
