@@ -1,6 +1,6 @@
 algo: sac
 env_id: SupercavDepth-v0
-seed: 29
+seed: 33
 n_envs: 32
 nominal_envs: 8
 vec: native
@@ -42,40 +42,40 @@ hyperparams:
       observation_delay: 2
 seeds:
   candidates:
-  - 58
-  - 59
+  - 66
+  - 67
   kept:
-    model: 58
-    train_envs_first_reset: 1058000..1058031
-    eval_callback_env: 900058
+    model: 67
+    train_envs_first_reset: 1067000..1067031
+    eval_callback_env: 900067
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train sac --seed 29 --out runs/SC/L2_s29 --no-progress-bar
-wall_clock_s: 388.8
+command: python -m train sac --seed 33 --out runs/sac_s33 --no-progress-bar
+wall_clock_s: 181.4
 candidates:
 - folder: candidates/c0
-  seed: 58
-  wall_clock_s: 378.9
-  nominal_rms: 0.02747373950775593
+  seed: 66
+  wall_clock_s: 174.3
+  nominal_rms: 0.02815343356427941
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04581807791286538
+  randomised_rms: 0.04683379356397822
   randomised_alpha_endings: 0
-  randomised_near_misses: 0
-  nominal_pid_margin: -0.004271221996005528
-  randomised_pid_margin: -0.029516203969456915
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0035400911701024165
+  randomised_pid_margin: -0.028483547047513443
 - folder: candidates/c1
-  seed: 59
-  wall_clock_s: 371.7
-  nominal_rms: 0.02893147295404356
+  seed: 67
+  wall_clock_s: 174.8
+  nominal_rms: 0.026784738533270094
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04917637716643906
+  randomised_rms: 0.04567289215304365
   randomised_alpha_endings: 0
   randomised_near_misses: 1
-  nominal_pid_margin: -0.00266547721588891
-  randomised_pid_margin: -0.026219849479455163
-chosen: 0
+  nominal_pid_margin: -0.004943614877138668
+  randomised_pid_margin: -0.029695071367867056
+chosen: 1
 selection:
   first_seed: 800000
   episodes:
