@@ -11,7 +11,7 @@ SupercavDepth-v0:
   # 32 envs on the native vector env, one gradient step per 32 env steps: the budget is gradient
   # steps, and a SAC step (three nets, three Adam steps) costs mostly PyTorch's time per
   # operation, some of it per sample (benchmarks/learner_cost.py). 60 000 steps of 256 over
-  # 1.92M env steps: 184 to 393 s for a seed (473 to 546 s on a slower morning, when a seed with
+  # 1.92M env steps: 173 to 393 s for a seed (473 to 546 s on a slower morning, when a seed with
   # minibatches of 512 took 671 s, over the 10 minutes). 128 envs with four gradient steps per
   # step (the same ratio) lost most of the nominal margin over the PID on the one run seed
   # tried.
@@ -45,14 +45,14 @@ SupercavDepth-v0:
   # Adam's fused CPU kernel: the same update as `foreach`, about 3 % faster.
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(fused=True))"
   env_kwargs:
-    # ppo.yml's weights and a linear depth term: the square alone costs a steady offset of
-    # 14 mm 0.0008 per step, too little for the critic to see, and one seed in nine sat on one
-    # (level with the PID on the nominal vehicle); the linear term makes it 0.0064, and ten
-    # seeds of ten beat the PID (docs/agents.md).
+    # ppo.yml's weights and a linear depth term: the square alone costs a steady offset of 14 mm
+    # 0.0008 per step, too little for the critic to see, and one seed in nine sat on one (level with
+    # the PID on the nominal vehicle); the linear term makes it 0.0064, and thirteen seeds of
+    # thirteen beat the PID (docs/agents.md).
     reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02, depth_linear: 0.2}
-    # Observation delays of 0 to 2 control periods in training, where the randomised scenario
-    # draws 0 or 1: SAC's α-limit endings were a growing rudder oscillation on the delayed
-    # vehicles; trained on the longer delay (and with the linear term), ten seeds' kept runs end
-    # 1 of 50 000 randomised validation episodes, where the recipe before's 24 ended 112 of
-    # 120 000 (docs/agents.md).
+    # Observation delays of 0 to 2 control periods in training, where the randomised scenario draws
+    # 0 or 1: SAC's α-limit endings were a growing rudder oscillation on the delayed vehicles;
+    # trained on the longer delay (and with the linear term), thirteen seeds' kept runs end 1 of
+    # 65 000 randomised validation episodes, where the recipe before's 24 ended 112 of 120 000
+    # (docs/agents.md).
     domain_randomization: {observation_delay: 2}
