@@ -23,8 +23,8 @@ A PPO candidate of ``ppo.yml`` is 489 updates (2M steps): ms per update × 0.489
 updates take in s, about nine tenths of the whole (the rest: start-up, evaluations and
 checkpoints). The model timed is fresh, so its episodes end early, with more resets per step
 than late in training. A SAC candidate of ``sac.yml`` is 60 000 gradient steps at a minibatch
-of 256: ms per step × 60 is the gradient steps' share of its training time in s, about four
-fifths of the whole (the rest is mostly the rollouts).
+of 256: ms per step × 60 is the gradient steps' share of its training time in s, about three
+quarters of the whole (73 % of a py-spy profile's samples; the rest is mostly the rollouts).
 """
 
 from __future__ import annotations

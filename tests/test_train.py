@@ -703,19 +703,25 @@ def test_across_seeds_pairs_each_seed_with_the_pid(tmp_path, tiny_run):
 
 def test_the_mode_flags_are_skipped_only_where_no_module_reads_them() -> None:
     """SB3's SAC and PPO MLP policies compute the same whether or not their train/eval flags are
-    set (a short SAC run gives the same parameters bit for bit), so training skips setting
-    them; a policy with a Dropout layer keeps them."""
+    set, so training skips setting them: a short SAC run inside training's settings
+    (`_same_numbers_less_time`) gives the same parameters bit for bit as one outside, and
+    leaves the policy's own `set_training_mode` in place; a policy with a Dropout layer keeps
+    its flags."""
     import torch
     from stable_baselines3 import PPO, SAC
 
-    from train.training import _mode_blind
+    from train.training import _mode_blind, _same_numbers_less_time
 
-    def trained(skip: bool) -> list[torch.Tensor]:
+    def trained(settings: bool) -> list[torch.Tensor]:
         model = SAC("MlpPolicy", gym.make("SupercavDepth-v0"), learning_starts=50, batch_size=32,
                     seed=0, policy_kwargs=dict(net_arch=[16, 16]))
-        if skip:
-            model.policy.set_training_mode = lambda mode: None
-        model.learn(150)
+        if settings:
+            with _same_numbers_less_time(model):
+                assert "set_training_mode" in vars(model.policy)  # the flags are skipped
+                model.learn(150)
+            assert "set_training_mode" not in vars(model.policy)
+        else:
+            model.learn(150)
         return [p.detach().clone() for p in model.policy.parameters()]
 
     assert all(torch.equal(a, b) for a, b in zip(trained(False), trained(True), strict=True))
