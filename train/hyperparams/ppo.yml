@@ -17,7 +17,7 @@ SupercavDepth-v0:
   # They are chosen before the one-step-delayed observation shows how much α the vehicle's
   # rudder makes, and a bold opening took vehicles near the edge of the randomisation box past
   # the α-limit at step 3 to 5: without the limit the kept runs of 25 seeds ended 157 of 125 000
-  # randomised validation episodes, with it those of 24 seeds end 28 of 120 000, at a price of
+  # randomised validation episodes, with it those of 32 seeds end 41 of 160 000, at a price of
   # about 0.8 mm of nominal margin over the PID (docs/agents.md). rl-zoo3 does not know this
   # key either.
   opening_limit: {steps: 3, bound: 0.4}
