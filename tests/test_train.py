@@ -143,9 +143,9 @@ def test_shipped_hyperparams_parse(name):
         assert randomisation == {"observation_delay": 2} and cfg.nominal_envs == 8
     else:
         assert randomisation is True and cfg.nominal_envs == 0
-    # SAC's 20 ms recipe adds the linear depth term to ppo.yml's weights
+    # the 20 ms recipes add the linear depth term to the square; the 240 ms ones do not
     weights = kwargs.get("reward_weights", RewardWeights())
-    assert weights.depth_linear == (0.2 if name == "sac" else 0.0)
+    assert weights.depth_linear == (0.0 if period else 0.2)
     assert cfg.candidates == {"ppo": 2, "sac": 2}.get(name, 1)
 
 

@@ -7,22 +7,22 @@ SupercavDepth-v0:
   # core (a run keeps one core busy, so two take the wall-clock of one); of those ahead of the
   # PID on selection episodes no validation or benchmark run uses, the run keeps the one with
   # the fewest near misses (|α| above 0.95 α_S, the α-limit endings among them), then the
-  # lowest nominal RMS (train/selection.py). Single runs of this recipe end up to 18 of 5000
-  # randomised validation episodes (the eight candidates validated so), and 5 of 38 are behind
-  # the PID on the nominal selection episodes; the choice keeps one ahead of the PID that ends
-  # few. rl-zoo3 does not know this key (delete it there: one run).
+  # lowest nominal RMS (train/selection.py). Single runs of the recipe before ended up to 18 of
+  # 5000 randomised validation episodes (the eight candidates validated so), and 1 of this one's
+  # 20 candidates is behind the PID on its nominal selection episodes; the choice keeps one
+  # ahead of the PID that ends few. rl-zoo3 does not know this key (delete it there: one run).
   candidates: 2
   # The first three commands of every episode within ±0.4 of the rudder's authority, in the
   # training envs and whenever the agent flies (train/opening.py, baselines.OpeningLimit).
   # They are chosen before the one-step-delayed observation shows how much α the vehicle's
   # rudder makes, and a bold opening took vehicles near the edge of the randomisation box past
   # the α-limit at step 3 to 5: without the limit the kept runs of 25 seeds ended 157 of 125 000
-  # randomised validation episodes, with it those of 32 seeds end 41 of 160 000, at a price of
+  # randomised validation episodes, with it (and 128 steps per env) those of 33 seeds 44 of 165 000, at a price of
   # about 0.8 mm of nominal margin over the PID (docs/agents.md). rl-zoo3 does not know this
   # key either.
   opening_limit: {steps: 3, bound: 0.4}
-  # 32 envs of 128 steps (4096 per update) and minibatches of 1024, on the native vector env (the
-  # randomised vehicles in one compiled step). 2M steps, 3¼ to 5¾ minutes of CPU per
+  # 32 envs of 256 steps (8192 per update) and minibatches of 1024, on the native vector env (the
+  # randomised vehicles in one compiled step). 2M steps, 2½ to 5¾ minutes of CPU per
   # candidate. Every seed tried and every recipe before this one: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 2e6
@@ -31,11 +31,12 @@ SupercavDepth-v0:
   # observation statistics (dominated by the early, wild episodes) made the policy coarse
   # (RMS 0.057 m with, 0.034 m without, same settings otherwise). gamma follows `gamma`.
   normalize: "dict(norm_obs=False, norm_reward=True)"
-  # 128 steps per env: with 64 steps and the same reward, 3 of 5 seeds ended 3 of 200 randomised
-  # validation episodes at the α-limit; with 128, none of 10 seeds ended one. Likely why: each
-  # rollout holds 2.56 s of the 4 s episode, so the approach to the α-limit and its cost are
-  # mostly inside the rollout rather than behind a value estimate.
-  n_steps: 128
+  # 256 steps per env: with 64 steps and the same reward, 3 of 5 seeds ended 3 of 200 randomised
+  # validation episodes at the α-limit; with 128, none of 10 seeds ended one, and with 256 (the
+  # same gradient steps) the kept runs of five seeds ended 4 of 25 000 where 128's ended 9.
+  # Likely why: a rollout of 5.12 s holds whole 4 s episodes, so the approach to the α-limit and
+  # its cost are inside the rollout rather than behind a value estimate.
+  n_steps: 256
   batch_size: 1024
   n_epochs: 10
   gamma: 0.99             # horizon about 100 steps (2 s), the transient lasts about 0.5 s
@@ -52,8 +53,12 @@ SupercavDepth-v0:
     # cost of every step left: the α-limit is guarded by a smooth cost the value function can
     # learn rather than by a rare lump (at a tenth, an ending at step 50 cost about 76 in one
     # step). A fiftieth (0.14 per step left) still outweighs the per-step costs an early end
-    # saves (about 0.004 near the target) many times over.
-    reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02}
+    # saves (about 0.004 near the target) many times over. The linear depth term (w · |e| / 0.5 m
+    # per step beside the square, capped) charges a steady offset the square hardly sees; with
+    # 128 steps per env it made PPO bolder (three to four times the endings); with 256, ten seeds
+    # end 8 of 50 000 randomised validation episodes (12 before) with nominal margins of −1.8 to
+    # −3.7 mm over the PID (−0.6 to −3.4 mm before; docs/agents.md).
+    reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02, depth_linear: 0.2}
     # Train on randomised vehicles, noise and delay (the env's documented ranges): the agent
     # trained on the nominal vehicle alone ended 46 % of the "randomised" episodes by the
     # α-limit; this one 3 %, and it is also the better one on the nominal task (0.0268 m

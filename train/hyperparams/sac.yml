@@ -47,12 +47,12 @@ SupercavDepth-v0:
   env_kwargs:
     # ppo.yml's weights and a linear depth term: the square alone costs a steady offset of 14 mm
     # 0.0008 per step, too little for the critic to see, and one seed in nine sat on one (level with
-    # the PID on the nominal vehicle); the linear term makes it 0.0064, and thirteen seeds of
-    # thirteen beat the PID (docs/agents.md).
+    # the PID on the nominal vehicle); the linear term makes it 0.0064, and fourteen seeds of
+    # fourteen beat the PID (docs/agents.md).
     reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02, depth_linear: 0.2}
     # Observation delays of 0 to 2 control periods in training, where the randomised scenario draws
     # 0 or 1: SAC's α-limit endings were a growing rudder oscillation on the delayed vehicles;
-    # trained on the longer delay (and with the linear term), thirteen seeds' kept runs end 1 of
-    # 65 000 randomised validation episodes, where the recipe before's 24 ended 112 of 120 000
+    # trained on the longer delay (and with the linear term), fourteen seeds' kept runs end 1 of
+    # 70 000 randomised validation episodes, where the recipe before's 24 ended 112 of 120 000
     # (docs/agents.md).
     domain_randomization: {observation_delay: 2}

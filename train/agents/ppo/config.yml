@@ -1,12 +1,13 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 66
+seed: 0
 n_envs: 32
 nominal_envs: 0
 vec: native
-total_timesteps: 2002944
+total_timesteps: 2007040
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -20,7 +21,7 @@ hyperparams:
   n_timesteps: 2000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
-  n_steps: 128
+  n_steps: 256
   batch_size: 1024
   n_epochs: 10
   gamma: 0.99
@@ -35,42 +36,43 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization: true
 seeds:
   candidates:
-  - 132
-  - 133
+  - 0
+  - 1
   kept:
-    model: 132
-    train_envs_first_reset: 1132000..1132031
-    eval_callback_env: 900132
+    model: 0
+    train_envs_first_reset: 1000000..1000031
+    eval_callback_env: 900000
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 66 --out runs/SC/PP_s66 --no-progress-bar
-wall_clock_s: 74.5
+command: python -m train ppo --seed 0 --out runs/ppo_s0 --no-progress-bar
+wall_clock_s: 170.9
 candidates:
 - folder: candidates/c0
-  seed: 132
-  wall_clock_s: 69.9
-  nominal_rms: 0.02838759933211422
+  seed: 0
+  wall_clock_s: 158.3
+  nominal_rms: 0.028609311667034697
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04723773009453485
+  randomised_rms: 0.047854103195765066
   randomised_alpha_endings: 0
-  randomised_near_misses: 3
-  nominal_pid_margin: -0.0034517896503266053
-  randomised_pid_margin: -0.028065481274975247
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0031908317291501915
+  randomised_pid_margin: -0.027460264764575273
 - folder: candidates/c1
-  seed: 133
-  wall_clock_s: 69.3
-  nominal_rms: 0.03197783017462014
+  seed: 1
+  wall_clock_s: 161.0
+  nominal_rms: 0.030134209988638534
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05195841136264183
-  randomised_alpha_endings: 1
-  randomised_near_misses: 4
-  nominal_pid_margin: 0.00032023989346873156
-  randomised_pid_margin: -0.023349521946248265
+  randomised_rms: 0.049989832240080745
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0016027327303735459
+  randomised_pid_margin: -0.025317782209471854
 chosen: 0
 selection:
   first_seed: 800000

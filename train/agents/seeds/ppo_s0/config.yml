@@ -4,9 +4,10 @@ seed: 0
 n_envs: 32
 nominal_envs: 0
 vec: native
-total_timesteps: 2002944
+total_timesteps: 2007040
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -20,7 +21,7 @@ hyperparams:
   n_timesteps: 2000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
-  n_steps: 128
+  n_steps: 256
   batch_size: 1024
   n_epochs: 10
   gamma: 0.99
@@ -35,6 +36,7 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization: true
 seeds:
   candidates:
@@ -47,30 +49,30 @@ seeds:
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 0 --out runs/ppo_s0 --no-progress-bar
-wall_clock_s: 321.8
+wall_clock_s: 170.9
 candidates:
 - folder: candidates/c0
   seed: 0
-  wall_clock_s: 306.5
-  nominal_rms: 0.03137527471435344
+  wall_clock_s: 158.3
+  nominal_rms: 0.028609311667034697
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.050666537761988636
+  randomised_rms: 0.047854103195765066
   randomised_alpha_endings: 0
-  randomised_near_misses: 3
-  nominal_pid_margin: -0.00035540648314991944
-  randomised_pid_margin: -0.024633479383341504
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0031908317291501915
+  randomised_pid_margin: -0.027460264764575273
 - folder: candidates/c1
   seed: 1
-  wall_clock_s: 294.6
-  nominal_rms: 0.03379135605951662
+  wall_clock_s: 161.0
+  nominal_rms: 0.030134209988638534
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.053611041540910356
-  randomised_alpha_endings: 4
-  randomised_near_misses: 19
-  nominal_pid_margin: 0.0022381054820116773
-  randomised_pid_margin: -0.021819581917214673
+  randomised_rms: 0.049989832240080745
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0016027327303735459
+  randomised_pid_margin: -0.025317782209471854
 chosen: 0
 selection:
   first_seed: 800000

@@ -4,9 +4,10 @@ seed: 1
 n_envs: 32
 nominal_envs: 0
 vec: native
-total_timesteps: 2002944
+total_timesteps: 2007040
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -20,7 +21,7 @@ hyperparams:
   n_timesteps: 2000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
-  n_steps: 128
+  n_steps: 256
   batch_size: 1024
   n_epochs: 10
   gamma: 0.99
@@ -35,43 +36,44 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization: true
 seeds:
   candidates:
   - 2
   - 3
   kept:
-    model: 2
-    train_envs_first_reset: 1002000..1002031
-    eval_callback_env: 900002
+    model: 3
+    train_envs_first_reset: 1003000..1003031
+    eval_callback_env: 900003
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 1 --out runs/ppo_s1 --no-progress-bar
-wall_clock_s: 293.5
+wall_clock_s: 139.2
 candidates:
 - folder: candidates/c0
   seed: 2
-  wall_clock_s: 280.5
-  nominal_rms: 0.030497016177175085
+  wall_clock_s: 126.4
+  nominal_rms: 0.02808322368785277
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04962317532770655
-  randomised_alpha_endings: 1
-  randomised_near_misses: 3
-  nominal_pid_margin: -0.0011834771510954275
-  randomised_pid_margin: -0.025632540959055365
+  randomised_rms: 0.046804621760529824
+  randomised_alpha_endings: 0
+  randomised_near_misses: 6
+  nominal_pid_margin: -0.0037638500689764123
+  randomised_pid_margin: -0.028486330800699892
 - folder: candidates/c1
   seed: 3
-  wall_clock_s: 258.5
-  nominal_rms: 0.031086366801553203
+  wall_clock_s: 129.5
+  nominal_rms: 0.02888145590513409
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05111678043931558
-  randomised_alpha_endings: 1
-  randomised_near_misses: 7
-  nominal_pid_margin: -0.0006189691992760802
-  randomised_pid_margin: -0.024214804216232975
-chosen: 0
+  randomised_rms: 0.04836443184388903
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0028978781061160005
+  randomised_pid_margin: -0.026941616337600012
+chosen: 1
 selection:
   first_seed: 800000
   episodes:

@@ -4,9 +4,10 @@ seed: 2
 n_envs: 32
 nominal_envs: 0
 vec: native
-total_timesteps: 2002944
+total_timesteps: 2007040
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -20,7 +21,7 @@ hyperparams:
   n_timesteps: 2000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
-  n_steps: 128
+  n_steps: 256
   batch_size: 1024
   n_epochs: 10
   gamma: 0.99
@@ -35,43 +36,44 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization: true
 seeds:
   candidates:
   - 4
   - 5
   kept:
-    model: 4
-    train_envs_first_reset: 1004000..1004031
-    eval_callback_env: 900004
+    model: 5
+    train_envs_first_reset: 1005000..1005031
+    eval_callback_env: 900005
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 2 --out runs/ppo_s2 --no-progress-bar
-wall_clock_s: 286.2
+wall_clock_s: 98.1
 candidates:
 - folder: candidates/c0
   seed: 4
-  wall_clock_s: 266.4
-  nominal_rms: 0.0285930769092316
+  wall_clock_s: 92.2
+  nominal_rms: 0.029612235006062197
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.047245265471111166
-  randomised_alpha_endings: 0
-  randomised_near_misses: 3
-  nominal_pid_margin: -0.003244514158357615
-  randomised_pid_margin: -0.02804970457005307
+  randomised_rms: 0.049295688239504525
+  randomised_alpha_endings: 2
+  randomised_near_misses: 11
+  nominal_pid_margin: -0.0021845355167173577
+  randomised_pid_margin: -0.026063410525147712
 - folder: candidates/c1
   seed: 5
-  wall_clock_s: 272.5
-  nominal_rms: 0.03001226822825316
+  wall_clock_s: 92.0
+  nominal_rms: 0.028615649308330014
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04931115756825553
+  randomised_rms: 0.04764032018937009
   randomised_alpha_endings: 0
-  randomised_near_misses: 6
-  nominal_pid_margin: -0.0017362349295022904
-  randomised_pid_margin: -0.025991115541898292
-chosen: 0
+  randomised_near_misses: 3
+  nominal_pid_margin: -0.003203758861000836
+  randomised_pid_margin: -0.027669832892748564
+chosen: 1
 selection:
   first_seed: 800000
   episodes:

@@ -4,9 +4,10 @@ seed: 3
 n_envs: 32
 nominal_envs: 0
 vec: native
-total_timesteps: 2002944
+total_timesteps: 2007040
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -20,7 +21,7 @@ hyperparams:
   n_timesteps: 2000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
-  n_steps: 128
+  n_steps: 256
   batch_size: 1024
   n_epochs: 10
   gamma: 0.99
@@ -35,6 +36,7 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization: true
 seeds:
   candidates:
@@ -47,30 +49,30 @@ seeds:
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 3 --out runs/ppo_s3 --no-progress-bar
-wall_clock_s: 254.5
+wall_clock_s: 95.7
 candidates:
 - folder: candidates/c0
   seed: 6
-  wall_clock_s: 238.5
-  nominal_rms: 0.03182107120297475
+  wall_clock_s: 89.6
+  nominal_rms: 0.03021953137307263
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05035625361197933
-  randomised_alpha_endings: 0
-  randomised_near_misses: 4
-  nominal_pid_margin: 0.000189766702472971
-  randomised_pid_margin: -0.02490106294716815
-- folder: candidates/c1
-  seed: 7
-  wall_clock_s: 242.9
-  nominal_rms: 0.03023022612909963
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  randomised_rms: 0.04952724857095822
+  randomised_rms: 0.049875147786498014
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0015489975189594194
-  randomised_pid_margin: -0.025796358290288833
+  nominal_pid_margin: -0.0015238840205019043
+  randomised_pid_margin: -0.025420998928273177
+- folder: candidates/c1
+  seed: 7
+  wall_clock_s: 87.8
+  nominal_rms: 0.029614799466238843
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  randomised_rms: 0.0489097991403213
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.002158300972614584
+  randomised_pid_margin: -0.02638567121429546
 chosen: 1
 selection:
   first_seed: 800000

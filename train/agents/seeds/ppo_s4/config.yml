@@ -4,9 +4,10 @@ seed: 4
 n_envs: 32
 nominal_envs: 0
 vec: native
-total_timesteps: 2002944
+total_timesteps: 2007040
 env_kwargs:
   reward_weights:
+    depth_linear: 0.2
     alpha_margin: 0.8
     alpha_weight: 3.0
     termination_weight: 0.02
@@ -20,7 +21,7 @@ hyperparams:
   n_timesteps: 2000000.0
   policy: MlpPolicy
   normalize: dict(norm_obs=False, norm_reward=True)
-  n_steps: 128
+  n_steps: 256
   batch_size: 1024
   n_epochs: 10
   gamma: 0.99
@@ -35,43 +36,44 @@ hyperparams:
       alpha_margin: 0.8
       alpha_weight: 3.0
       termination_weight: 0.02
+      depth_linear: 0.2
     domain_randomization: true
 seeds:
   candidates:
   - 8
   - 9
   kept:
-    model: 8
-    train_envs_first_reset: 1008000..1008031
-    eval_callback_env: 900008
+    model: 9
+    train_envs_first_reset: 1009000..1009031
+    eval_callback_env: 900009
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 4 --out runs/ppo_s4 --no-progress-bar
-wall_clock_s: 299.4
+wall_clock_s: 93.3
 candidates:
 - folder: candidates/c0
   seed: 8
-  wall_clock_s: 253.9
-  nominal_rms: 0.030805263862699706
+  wall_clock_s: 87.2
+  nominal_rms: 0.03237010427763722
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05037751486114615
+  randomised_rms: 0.05268328157481871
   randomised_alpha_endings: 0
-  randomised_near_misses: 2
-  nominal_pid_margin: -0.000936041388389502
-  randomised_pid_margin: -0.024932449239501282
+  randomised_near_misses: 3
+  nominal_pid_margin: 0.0007592869392712084
+  randomised_pid_margin: -0.022626534454098336
 - folder: candidates/c1
   seed: 9
-  wall_clock_s: 285.1
-  nominal_rms: 0.030973183502655034
+  wall_clock_s: 86.1
+  nominal_rms: 0.02931229208126551
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05104711978079995
+  randomised_rms: 0.04857245478012922
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0006499381483456375
-  randomised_pid_margin: -0.024262345533042844
-chosen: 0
+  nominal_pid_margin: -0.0024778570467709755
+  randomised_pid_margin: -0.026738179945609487
+chosen: 1
 selection:
   first_seed: 800000
   episodes:
