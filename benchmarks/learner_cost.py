@@ -8,8 +8,8 @@ SupercavDepth-v0 with the recipe's env kwargs on the native vector env, Pendulum
 DummyVecEnv), CPU time with training's thread settings (PPO best of five, SAC best of three):
 
 * PPO: one update of ``ppo.yml`` (its ``n_steps`` of the 32 envs, then its 10 epochs of
-  minibatches of 1024), split into the rollout (the env steps, the policy's forward passes, VecNormalize and
-  the rollout buffer) and ``PPO.train`` (the gradient steps).
+  minibatches of 1024), split into the rollout (the env steps, the policy's forward passes,
+  VecNormalize and the rollout buffer) and ``PPO.train`` (the gradient steps).
 * SAC: ``SAC.train`` alone at each minibatch size, on a replay buffer filled by a short run.
   It steps no env, so the two environments differ only in the data (observations of 7 numbers
   against 3).
