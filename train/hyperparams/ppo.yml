@@ -9,7 +9,7 @@ SupercavDepth-v0:
   # the fewest near misses (|α| above 0.95 α_S, the α-limit endings among them), then the
   # lowest nominal RMS (train/selection.py). Single runs of the recipe before ended up to 18 of
   # 5000 randomised validation episodes (the eight candidates validated so), and 1 of this one's
-  # 20 candidates is behind the PID on its nominal selection episodes; the choice keeps one
+  # 26 candidates is behind the PID on its nominal selection episodes; the choice keeps one
   # ahead of the PID that ends few. rl-zoo3 does not know this key (delete it there: one run).
   candidates: 2
   # The first three commands of every episode within ±0.4 of the rudder's authority, in the
@@ -17,13 +17,14 @@ SupercavDepth-v0:
   # They are chosen before the one-step-delayed observation shows how much α the vehicle's
   # rudder makes, and a bold opening took vehicles near the edge of the randomisation box past
   # the α-limit at step 3 to 5: without the limit the kept runs of 25 seeds ended 157 of 125 000
-  # randomised validation episodes, with it (and 128 steps per env) those of 33 seeds 44 of 165 000, at a price of
-  # about 0.8 mm of nominal margin over the PID (docs/agents.md). rl-zoo3 does not know this
-  # key either.
+  # randomised validation episodes, with it (and 128 steps per env) those of 33 seeds ended 44 of
+  # 165 000, at a price of about 0.8 mm of nominal margin over the PID (docs/agents.md). rl-zoo3
+  # does not know this key either.
   opening_limit: {steps: 3, bound: 0.4}
   # 32 envs of 256 steps (8192 per update) and minibatches of 1024, on the native vector env (the
-  # randomised vehicles in one compiled step). 2M steps, 2½ to 5¾ minutes of CPU per
-  # candidate. Every seed tried and every recipe before this one: docs/agents.md.
+  # randomised vehicles in one compiled step). 2M steps, about 2½ minutes of CPU per candidate
+  # in this machine's faster hours, up to 5¾ in its slowest. Every seed tried and every recipe
+  # before this one: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 2e6
   policy: 'MlpPolicy'

@@ -45,10 +45,10 @@ SupercavDepth-v0:
   # Adam's fused CPU kernel: the same update as `foreach`, about 3 % faster.
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0, optimizer_kwargs=dict(fused=True))"
   env_kwargs:
-    # ppo.yml's weights and a linear depth term: the square alone costs a steady offset of 14 mm
-    # 0.0008 per step, too little for the critic to see, and one seed in nine sat on one (level with
-    # the PID on the nominal vehicle); the linear term makes it 0.0064, and fourteen seeds of
-    # fourteen beat the PID (docs/agents.md).
+    # ppo.yml's weights, the linear depth term among them: the square alone costs a steady offset
+    # of 14 mm 0.0008 per step, too little for the critic to see, and one seed in nine sat on one
+    # (level with the PID on the nominal vehicle); the linear term makes it 0.0064, and fourteen
+    # seeds of fourteen beat the PID (docs/agents.md).
     reward_weights: {alpha_margin: 0.8, alpha_weight: 3.0, termination_weight: 0.02, depth_linear: 0.2}
     # Observation delays of 0 to 2 control periods in training, where the randomised scenario draws
     # 0 or 1: SAC's α-limit endings were a growing rudder oscillation on the delayed vehicles;
