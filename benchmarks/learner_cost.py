@@ -19,17 +19,19 @@ a ratio near 1 says the learner costs here what it costs on any small control ta
 line times a fixed reference (an Adam step of two 64×64 tanh MLPs on 1024 samples), so that
 figures taken while a machine's speed drifts can be compared.
 
-A PPO candidate of ``ppo.yml`` is 489 updates (2M steps): ms per update × 0.489 is the time its
-updates take in s, about nine tenths of the whole (the rest: start-up, evaluations and
-checkpoints). The model timed is fresh, so its episodes end early, with more resets per step
-than late in training. A SAC candidate of ``sac.yml`` is 60 000 gradient steps at a minibatch
-of 256: ms per step × 60 is the gradient steps' share of its training time in s, about three
-quarters of the whole (73 % of a py-spy profile's samples; the rest is mostly the rollouts).
+A PPO candidate of ``ppo.yml`` is its ``n_timesteps`` over the steps of one update (245 updates
+of 8192 steps); the script prints what its updates take at the measured rate, about nine tenths
+of the whole when last compared (the rest: start-up, evaluations and checkpoints). The model
+timed is fresh, so its episodes end early, with more resets per step than late in training. A
+SAC candidate of ``sac.yml`` is 60 000 gradient steps at a minibatch of 256: ms per step × 60 is
+the gradient steps' share of its training time in s, about three quarters of the whole (73 % of
+a py-spy profile's samples; the rest is mostly the rollouts).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import time
 
 from stable_baselines3.common.callbacks import BaseCallback
@@ -190,7 +192,9 @@ def main(argv: list[str] | None = None) -> None:
             print(f"{part:10s}: SupercavDepth-v0 {a[i]:7.1f}   Pendulum-v1 {p[i]:7.1f}   "
                   f"ratio {a[i] / p[i]:5.2f}")
         print(f"{'update':10s}: SupercavDepth-v0 {sum(a):7.1f}   Pendulum-v1 {sum(p):7.1f}   "
-              f"ratio {sum(a) / sum(p):5.2f}\n")
+              f"ratio {sum(a) / sum(p):5.2f}")
+        updates = math.ceil(_recipe("ppo").n_timesteps / (ours.n_steps * ours.n_envs))
+        print(f"a candidate's {updates} updates at this rate: {updates * sum(a) / 1000:.0f} s\n")
     if "sac" in args.algo:
         ours, theirs = sac_model(supercav_env.ENV_ID), sac_model("Pendulum-v1")
         print("## SAC gradient step of sac.yml, CPU ms (one thread, best of three)")
