@@ -22,8 +22,8 @@ SupercavDepth-v0:
   # does not know this key either.
   opening_limit: {steps: 3, bound: 0.4}
   # 32 envs of 256 steps (8192 per update) and minibatches of 1024, on the native vector env (the
-  # randomised vehicles in one compiled step). 2M steps, about 2½ minutes of CPU per candidate
-  # in this machine's faster hours, up to 5¾ in its slowest. Every seed tried and every recipe
+  # randomised vehicles in one compiled step). 2M steps, 1½ to 3 minutes of CPU per candidate
+  # (24 December, evening), up to 5¾ on the slowest day seen. Every seed tried and every recipe
   # before this one: docs/agents.md.
   n_envs: 32
   n_timesteps: !!float 2e6
