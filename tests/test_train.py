@@ -502,7 +502,8 @@ def test_shipped_agents_fly_with_their_recipes_opening_limit():
                 assert isinstance(policy, SB3Policy), folder
             else:
                 assert isinstance(policy, OpeningLimit), folder
-                assert {"steps": policy.steps, "bound": policy.bound} == limit, folder
+                assert (policy.steps, policy.bound) == (limit["flight_steps"], limit["bound"]), \
+                    folder
 
 
 def test_agent_acts_on_one_torch_thread_whatever_the_setting():
@@ -611,16 +612,24 @@ def test_frame_stack_must_be_a_positive_int(bad):
 @pytest.mark.parametrize("bad, match", [
     ({"steps": 3}, "opening_limit must be a mapping with the keys steps and bound"),
     ([3, 0.4], "opening_limit must be a mapping with the keys steps and bound"),
+    ({"steps": 3, "bound": 0.4, "flight": 4}, "opening_limit must be a mapping with the keys"),
     ({"steps": -1, "bound": 0.4}, r"opening_limit: steps must be an int >= 0, got -1"),
     ({"steps": 3, "bound": 2}, r"opening_limit: bound must be a number in \(0, 1\], got 2"),
+    ({"steps": 3, "bound": 0.4, "flight_steps": 2},
+     r"opening_limit: flight_steps must be >= steps \(3\), got 2"),
+    ({"steps": 3, "bound": 0.4, "flight_steps": 4.0},
+     r"opening_limit: steps must be an int >= 0, got 4.0"),
 ])
 def test_opening_limit_must_be_steps_and_a_bound(bad, match):
     with pytest.raises(ValueError, match=match):
         parse_hyperparams({"n_timesteps": 10, "opening_limit": bad})
     assert parse_hyperparams({"n_timesteps": 10}).opening_limit is None
     cfg = parse_hyperparams({"n_timesteps": 10, "opening_limit": {"steps": 3, "bound": 0.4}})
-    assert cfg.opening_limit == {"steps": 3, "bound": 0.4}
+    assert cfg.opening_limit == {"steps": 3, "bound": 0.4, "flight_steps": 3}
     assert "opening_limit" not in cfg.algo_kwargs
+    cfg = parse_hyperparams({"n_timesteps": 10,
+                             "opening_limit": {"steps": 3, "bound": 0.4, "flight_steps": 4}})
+    assert cfg.opening_limit == {"steps": 3, "bound": 0.4, "flight_steps": 4}
 
 
 def test_a_run_with_an_opening_limit_flies_inside_it(tmp_path, tiny_run):
@@ -668,11 +677,14 @@ def test_a_run_with_an_opening_limit_trains_inside_it(tmp_path):
                                                           type(limit.venv).__name__)
             return False
 
-    conf = ppo_conf_with_normalised_obs(tmp_path, opening_limit={"steps": 2, "bound": 0.25})
+    conf = ppo_conf_with_normalised_obs(tmp_path, opening_limit={"steps": 2, "bound": 0.25,
+                                                                 "flight_steps": 3})
     train.train("ppo", timesteps=256, n_envs=2, out=tmp_path / "run", progress_bar=False,
                 eval_every=10_000, checkpoint_every=10_000, hyperparams_file=conf,
                 callbacks=[Look()])
     assert found == {"train": (2, 0.25, "VecMonitor"), "eval": (2, 0.25, "VecMonitor")}
+    flown = train.load_policy(f"ppo={tmp_path / 'run'}")  # flight_steps: one command more
+    assert (flown.steps, flown.bound) == (3, 0.25)
 
 
 def test_across_seeds_pairs_each_seed_with_the_pid(tmp_path, tiny_run):

@@ -72,7 +72,9 @@ keeps the best on the selection episodes (`train.selection`). ``opening_limit`` 
 bound: b}``, default none): the trained agent flies with its first K commands of every episode
 clipped to ±b of the rudder's authority (`baselines.OpeningLimit`, applied by
 `train.load_policy` to a run whose ``config.yml`` names it, and so in the choice among
-candidates), and its training envs and the EvalCallback's take the same clip (`train.opening`).
+candidates), and its training envs and the EvalCallback's take the same clip (`train.opening`);
+with ``flight_steps: F`` (F ≥ K) the agent flies with its first F commands clipped, the training
+envs still clip K.
 ``nominal_fraction``: the fraction of the ``n_envs`` training envs (rounded down) that run without
 ``domain_randomization``, on the nominal vehicle (default 0). ``privileged_critic`` (bool,
 default false): the value function also sees what each episode drew, the policy does not
@@ -132,8 +134,9 @@ class AlgoConfig:
     privileged_critic: bool  # the critic also sees each episode's vehicle (train.privileged)
     previous_action: bool  # the observation also holds the last action (train.previous_action)
     candidates: int  # runs trained per seed, the best kept (train.selection)
-    opening_limit: dict[str, Any] | None  # {"steps": K, "bound": b}: the agent's first K commands
-    # clipped to ±b (baselines.OpeningLimit), or None
+    opening_limit: dict[str, Any] | None  # {"steps": K, "bound": b, "flight_steps": F}: the
+    # training envs' first K commands clipped to ±b, the agent's first F in flight
+    # (baselines.OpeningLimit), or None
     algo_kwargs: dict[str, Any]  # constructor arguments, schedules and policy_kwargs built
     env_kwargs: dict[str, Any]  # plain data (see build_env_kwargs)
 
@@ -205,19 +208,25 @@ def parse_hyperparams(hyperparams: dict[str, Any]) -> AlgoConfig:
 
 def parse_opening_limit(value: Any) -> dict[str, Any] | None:
     """An ``opening_limit`` hyperparameter, checked: None, or ``{"steps": K, "bound": b}`` with
-    K an int ≥ 0 and b in (0, 1] (`baselines.OpeningLimit`'s arguments)."""
+    K an int ≥ 0 and b in (0, 1] (`baselines.OpeningLimit`'s arguments), optionally with
+    ``"flight_steps": F`` (an int ≥ K, default K): the training envs clip the first K commands of
+    every episode, the trained agent flies with its first F clipped. Returned with all three."""
     if value is None:
         return None
-    if not isinstance(value, dict) or set(value) != {"steps", "bound"}:
-        raise ValueError(f"opening_limit must be a mapping with the keys steps and bound, e.g. "
-                         f"{{steps: 3, bound: 0.4}}, got {value!r}")
+    if not isinstance(value, dict) or not {"steps", "bound"} <= set(value) \
+            or not set(value) <= {"steps", "bound", "flight_steps"}:
+        raise ValueError(f"opening_limit must be a mapping with the keys steps and bound (and "
+                         f"optionally flight_steps), e.g. {{steps: 3, bound: 0.4}}, got {value!r}")
     from baselines import OpeningLimit
 
     try:
         steps, bound = OpeningLimit.check(value["steps"], value["bound"])
+        flight, _ = OpeningLimit.check(value.get("flight_steps", steps), bound)
     except ValueError as error:
         raise ValueError(f"opening_limit: {error}") from None
-    return {"steps": steps, "bound": bound}
+    if flight < steps:
+        raise ValueError(f"opening_limit: flight_steps must be >= steps ({steps}), got {flight}")
+    return {"steps": steps, "bound": bound, "flight_steps": flight}
 
 
 # --- environment keyword arguments ----------------------------------------------------------------

@@ -8,6 +8,10 @@ clip to the training envs and the EvalCallback's, so that the agent learns the e
 fly: what the clip takes from its opening, the commands after it can make up for. The policy's
 own action (its log-probability, PPO's ratio, the previous action of `train.previous_action`)
 stays the unclipped one, as at deployment, where the clip is outside the agent.
+
+``flight_steps: F`` beside them (F ≥ K) makes the agent fly with F commands clipped while the
+training envs clip K: the commands from K + 1 to F, which the policy learned to make bold to
+catch up on its limited opening, are held to the bound too when it flies.
 """
 
 from __future__ import annotations

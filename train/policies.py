@@ -30,7 +30,8 @@ trained on stacked observations (``frame_stack``) or with the previous action in
 observation (`train.previous_action`) keeps them as the recurrent ``state``; an agent trained
 with a privileged critic (`train.privileged`) is given zeros for the columns its
 policy never reads. A run whose hyperparameters hold an ``opening_limit`` flies inside a
-`baselines.OpeningLimit`: its first commands of every episode clipped to the bound given.
+`baselines.OpeningLimit`: its first commands of every episode (``flight_steps`` of them, by
+default ``steps``) clipped to the bound given.
 """
 
 from __future__ import annotations
@@ -265,7 +266,8 @@ def run_opening_limit(model_path: Path) -> dict[str, Any] | None:
 
 def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> Any:
     """An `SB3Policy` from a run folder or model file (see `resolve_run`), inside a
-    `baselines.OpeningLimit` where the run's hyperparameters name one (``opening_limit``)."""
+    `baselines.OpeningLimit` where the run's hyperparameters name one (``opening_limit``; its
+    ``flight_steps``)."""
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
     from stable_baselines3.common.vec_env import (  # torch: only here
@@ -294,7 +296,7 @@ def load_agent(algo: str, path: str | Path, env: gym.Env | None = None) -> Any:
     if limit is None:
         return policy
     from baselines import OpeningLimit
-    return OpeningLimit(policy, limit["steps"], limit["bound"])
+    return OpeningLimit(policy, limit["flight_steps"], limit["bound"])
 
 
 def load_policy(spec: str, env: gym.Env | None = None) -> Any:

@@ -383,7 +383,9 @@ def train(
     eval_env = make_vec_env(1, env_spec, EVAL_SEED_BASE + seed, vec_used)
     if cfg.opening_limit is not None:  # innermost: the envs take the clipped commands
         from .opening import OpeningLimitVecEnv
-        venv, eval_env = (OpeningLimitVecEnv(v, **cfg.opening_limit) for v in (venv, eval_env))
+        limit = cfg.opening_limit
+        venv, eval_env = (OpeningLimitVecEnv(v, limit["steps"], limit["bound"])
+                          for v in (venv, eval_env))
     policy = cfg.policy
     if cfg.privileged_critic:
         from .privileged import PrivilegedObservation, policy_class

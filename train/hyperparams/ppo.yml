@@ -12,15 +12,18 @@ SupercavDepth-v0:
   # 26 candidates is behind the PID on its nominal selection episodes; the choice keeps one
   # ahead of the PID that ends few. rl-zoo3 does not know this key (delete it there: one run).
   candidates: 2
-  # The first three commands of every episode within ±0.4 of the rudder's authority, in the
-  # training envs and whenever the agent flies (train/opening.py, baselines.OpeningLimit).
-  # They are chosen before the one-step-delayed observation shows how much α the vehicle's
-  # rudder makes, and a bold opening took vehicles near the edge of the randomisation box past
-  # the α-limit at step 3 to 5: without the limit the kept runs of 25 seeds ended 157 of 125 000
-  # randomised validation episodes, with it (and 128 steps per env) those of 33 seeds ended 44 of
-  # 165 000, at a price of about 0.8 mm of nominal margin over the PID (docs/agents.md). rl-zoo3
-  # does not know this key either.
-  opening_limit: {steps: 3, bound: 0.4}
+  # The first three commands of every episode within ±0.4 of the rudder's authority in the
+  # training envs, the first four whenever the agent flies (train/opening.py,
+  # baselines.OpeningLimit). They are chosen before the one-step-delayed observation shows how
+  # much α the vehicle's rudder makes, and a bold opening took vehicles near the edge of the
+  # randomisation box past the α-limit at step 3 to 5: without the limit the kept runs of 25 seeds
+  # ended 157 of 125 000 randomised validation episodes. Trained and flown with three, the policy
+  # makes its fourth command bold to catch up (0.6 to 0.7 after three of 0.4, where α is already
+  # high on those vehicles), and the kept runs of 13 seeds ended 10 of 65 000. Flown with the
+  # fourth held too, the same trained networks end 0 of 65 000 (and their 26 candidates 3 of
+  # 260 000) for about 0.2 mm of nominal margin over the PID; trained with four, the policy
+  # makes the fifth bold instead (docs/agents.md). rl-zoo3 does not know this key either.
+  opening_limit: {steps: 3, bound: 0.4, flight_steps: 4}
   # 32 envs of 256 steps (8192 per update) and minibatches of 1024, on the native vector env (the
   # randomised vehicles in one compiled step). 2M steps, 1½ to 3 minutes of CPU per candidate
   # (24 December, evening), up to 5¾ on the slowest day seen. Every seed tried and every recipe
