@@ -1,6 +1,6 @@
 algo: ppo
 env_id: SupercavDepth-v0
-seed: 0
+seed: 78
 n_envs: 32
 nominal_envs: 0
 vec: native
@@ -17,6 +17,7 @@ hyperparams:
   opening_limit:
     steps: 3
     bound: 0.4
+    flight_steps: 4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -40,40 +41,40 @@ hyperparams:
     domain_randomization: true
 seeds:
   candidates:
-  - 0
-  - 1
+  - 156
+  - 157
   kept:
-    model: 0
-    train_envs_first_reset: 1000000..1000031
-    eval_callback_env: 900000
+    model: 157
+    train_envs_first_reset: 1157000..1157031
+    eval_callback_env: 900157
 resumed_from: null
 resumed_at_timesteps: null
-command: python -m train ppo --seed 0 --out runs/ppo_s0 --no-progress-bar
-wall_clock_s: 170.9
+command: python -m train ppo --seed 78 --out runs/ppo_s78 --no-progress-bar
+wall_clock_s: 143.4
 candidates:
 - folder: candidates/c0
-  seed: 0
-  wall_clock_s: 158.3
-  nominal_rms: 0.028609311667034697
+  seed: 156
+  wall_clock_s: 132.6
+  nominal_rms: 0.030328742917889322
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.047854103195765066
+  randomised_rms: 0.05044583624044034
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0031908317291501915
-  randomised_pid_margin: -0.027460264764575273
+  nominal_pid_margin: -0.0013412199211249025
+  randomised_pid_margin: -0.024857927678066
 - folder: candidates/c1
-  seed: 1
-  wall_clock_s: 161.0
-  nominal_rms: 0.030134209988638534
+  seed: 157
+  wall_clock_s: 125.3
+  nominal_rms: 0.028118121716959835
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.049989832240080745
+  randomised_rms: 0.047225673407525946
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0016027327303735459
-  randomised_pid_margin: -0.025317782209471854
-chosen: 0
+  nominal_pid_margin: -0.003719090918327024
+  randomised_pid_margin: -0.028063985224908536
+chosen: 1
 selection:
   first_seed: 800000
   episodes:

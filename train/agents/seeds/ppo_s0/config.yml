@@ -17,6 +17,7 @@ hyperparams:
   opening_limit:
     steps: 3
     bound: 0.4
+    flight_steps: 4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -49,30 +50,30 @@ seeds:
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 0 --out runs/ppo_s0 --no-progress-bar
-wall_clock_s: 170.9
+wall_clock_s: 140.6
 candidates:
 - folder: candidates/c0
   seed: 0
-  wall_clock_s: 158.3
-  nominal_rms: 0.028609311667034697
+  wall_clock_s: 124.0
+  nominal_rms: 0.028772644519778533
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.047854103195765066
+  randomised_rms: 0.04831486293293129
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0031908317291501915
-  randomised_pid_margin: -0.027460264764575273
+  nominal_pid_margin: -0.0030064180935048634
+  randomised_pid_margin: -0.0269963448503614
 - folder: candidates/c1
   seed: 1
-  wall_clock_s: 161.0
-  nominal_rms: 0.030134209988638534
+  wall_clock_s: 130.5
+  nominal_rms: 0.030258141154477083
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.049989832240080745
+  randomised_rms: 0.050357539533558086
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0016027327303735459
-  randomised_pid_margin: -0.025317782209471854
+  nominal_pid_margin: -0.0014456564111336543
+  randomised_pid_margin: -0.024950631996665713
 chosen: 0
 selection:
   first_seed: 800000

@@ -17,6 +17,7 @@ hyperparams:
   opening_limit:
     steps: 3
     bound: 0.4
+    flight_steps: 4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -43,37 +44,37 @@ seeds:
   - 2
   - 3
   kept:
-    model: 3
-    train_envs_first_reset: 1003000..1003031
-    eval_callback_env: 900003
+    model: 2
+    train_envs_first_reset: 1002000..1002031
+    eval_callback_env: 900002
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 1 --out runs/ppo_s1 --no-progress-bar
-wall_clock_s: 139.2
+wall_clock_s: 158.5
 candidates:
 - folder: candidates/c0
   seed: 2
-  wall_clock_s: 126.4
-  nominal_rms: 0.02808322368785277
+  wall_clock_s: 137.0
+  nominal_rms: 0.028315510470203926
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.046804621760529824
-  randomised_alpha_endings: 0
-  randomised_near_misses: 6
-  nominal_pid_margin: -0.0037638500689764123
-  randomised_pid_margin: -0.028486330800699892
-- folder: candidates/c1
-  seed: 3
-  wall_clock_s: 129.5
-  nominal_rms: 0.02888145590513409
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  randomised_rms: 0.04836443184388903
+  randomised_rms: 0.047451310911017175
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0028978781061160005
-  randomised_pid_margin: -0.026941616337600012
-chosen: 1
+  nominal_pid_margin: -0.0035044881621358287
+  randomised_pid_margin: -0.02784182149543737
+- folder: candidates/c1
+  seed: 3
+  wall_clock_s: 149.4
+  nominal_rms: 0.029072431851581107
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  randomised_rms: 0.04879802514048864
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.002672280728016114
+  randomised_pid_margin: -0.026505532286260382
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

@@ -17,6 +17,7 @@ hyperparams:
   opening_limit:
     steps: 3
     bound: 0.4
+    flight_steps: 4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -43,37 +44,37 @@ seeds:
   - 4
   - 5
   kept:
-    model: 5
-    train_envs_first_reset: 1005000..1005031
-    eval_callback_env: 900005
+    model: 4
+    train_envs_first_reset: 1004000..1004031
+    eval_callback_env: 900004
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 2 --out runs/ppo_s2 --no-progress-bar
-wall_clock_s: 98.1
+wall_clock_s: 154.2
 candidates:
 - folder: candidates/c0
   seed: 4
-  wall_clock_s: 92.2
-  nominal_rms: 0.029612235006062197
+  wall_clock_s: 145.7
+  nominal_rms: 0.029754939778701278
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.049295688239504525
-  randomised_alpha_endings: 2
-  randomised_near_misses: 11
-  nominal_pid_margin: -0.0021845355167173577
-  randomised_pid_margin: -0.026063410525147712
+  randomised_rms: 0.04933128322015536
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0020003765188785225
+  randomised_pid_margin: -0.025964429218977153
 - folder: candidates/c1
   seed: 5
-  wall_clock_s: 92.0
-  nominal_rms: 0.028615649308330014
+  wall_clock_s: 139.8
+  nominal_rms: 0.028837654996821317
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.04764032018937009
+  randomised_rms: 0.0481783366045934
   randomised_alpha_endings: 0
   randomised_near_misses: 3
-  nominal_pid_margin: -0.003203758861000836
-  randomised_pid_margin: -0.027669832892748564
-chosen: 1
+  nominal_pid_margin: -0.0029585380146130128
+  randomised_pid_margin: -0.027130882616585382
+chosen: 0
 selection:
   first_seed: 800000
   episodes:

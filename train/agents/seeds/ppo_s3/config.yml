@@ -17,6 +17,7 @@ hyperparams:
   opening_limit:
     steps: 3
     bound: 0.4
+    flight_steps: 4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -49,30 +50,30 @@ seeds:
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 3 --out runs/ppo_s3 --no-progress-bar
-wall_clock_s: 95.7
+wall_clock_s: 148.3
 candidates:
 - folder: candidates/c0
   seed: 6
-  wall_clock_s: 89.6
-  nominal_rms: 0.03021953137307263
+  wall_clock_s: 130.6
+  nominal_rms: 0.030337681289905164
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.049875147786498014
+  randomised_rms: 0.050228958259757
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0015238840205019043
-  randomised_pid_margin: -0.025420998928273177
+  nominal_pid_margin: -0.0013784026550556971
+  randomised_pid_margin: -0.025066474610364896
 - folder: candidates/c1
   seed: 7
-  wall_clock_s: 87.8
-  nominal_rms: 0.029614799466238843
+  wall_clock_s: 138.5
+  nominal_rms: 0.029733933568779746
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.0489097991403213
+  randomised_rms: 0.04932600940603115
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.002158300972614584
-  randomised_pid_margin: -0.02638567121429546
+  nominal_pid_margin: -0.0020095596641952302
+  randomised_pid_margin: -0.025968919001908473
 chosen: 1
 selection:
   first_seed: 800000

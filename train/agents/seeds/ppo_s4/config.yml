@@ -17,6 +17,7 @@ hyperparams:
   opening_limit:
     steps: 3
     bound: 0.4
+    flight_steps: 4
   n_envs: 32
   n_timesteps: 2000000.0
   policy: MlpPolicy
@@ -49,30 +50,30 @@ seeds:
 resumed_from: null
 resumed_at_timesteps: null
 command: python -m train ppo --seed 4 --out runs/ppo_s4 --no-progress-bar
-wall_clock_s: 93.3
+wall_clock_s: 141.8
 candidates:
 - folder: candidates/c0
   seed: 8
-  wall_clock_s: 87.2
-  nominal_rms: 0.03237010427763722
+  wall_clock_s: 131.1
+  nominal_rms: 0.03243066278884506
   nominal_alpha_endings: 0
   nominal_near_misses: 0
-  randomised_rms: 0.05268328157481871
-  randomised_alpha_endings: 0
-  randomised_near_misses: 3
-  nominal_pid_margin: 0.0007592869392712084
-  randomised_pid_margin: -0.022626534454098336
-- folder: candidates/c1
-  seed: 9
-  wall_clock_s: 86.1
-  nominal_rms: 0.02931229208126551
-  nominal_alpha_endings: 0
-  nominal_near_misses: 0
-  randomised_rms: 0.04857245478012922
+  randomised_rms: 0.05310467839641756
   randomised_alpha_endings: 0
   randomised_near_misses: 2
-  nominal_pid_margin: -0.0024778570467709755
-  randomised_pid_margin: -0.026738179945609487
+  nominal_pid_margin: 0.000840550876775438
+  randomised_pid_margin: -0.022207829544433774
+- folder: candidates/c1
+  seed: 9
+  wall_clock_s: 132.6
+  nominal_rms: 0.029464255597354997
+  nominal_alpha_endings: 0
+  nominal_near_misses: 0
+  randomised_rms: 0.049030411803178624
+  randomised_alpha_endings: 0
+  randomised_near_misses: 2
+  nominal_pid_margin: -0.0022930161309943184
+  randomised_pid_margin: -0.026278388632314246
 chosen: 1
 selection:
   first_seed: 800000
