@@ -616,9 +616,9 @@ def test_frame_stack_must_be_a_positive_int(bad):
     ({"steps": -1, "bound": 0.4}, r"opening_limit: steps must be an int >= 0, got -1"),
     ({"steps": 3, "bound": 2}, r"opening_limit: bound must be a number in \(0, 1\], got 2"),
     ({"steps": 3, "bound": 0.4, "flight_steps": 2},
-     r"opening_limit: flight_steps must be >= steps \(3\), got 2"),
+     r"opening_limit: flight_steps must be an int >= steps \(3\), got 2"),
     ({"steps": 3, "bound": 0.4, "flight_steps": 4.0},
-     r"opening_limit: steps must be an int >= 0, got 4.0"),
+     r"opening_limit: flight_steps must be an int >= steps \(3\), got 4.0"),
 ])
 def test_opening_limit_must_be_steps_and_a_bound(bad, match):
     with pytest.raises(ValueError, match=match):

@@ -221,11 +221,12 @@ def parse_opening_limit(value: Any) -> dict[str, Any] | None:
 
     try:
         steps, bound = OpeningLimit.check(value["steps"], value["bound"])
-        flight, _ = OpeningLimit.check(value.get("flight_steps", steps), bound)
     except ValueError as error:
         raise ValueError(f"opening_limit: {error}") from None
-    if flight < steps:
-        raise ValueError(f"opening_limit: flight_steps must be >= steps ({steps}), got {flight}")
+    flight = value.get("flight_steps", steps)
+    if isinstance(flight, bool) or not isinstance(flight, int) or flight < steps:
+        raise ValueError(f"opening_limit: flight_steps must be an int >= steps ({steps}), "
+                         f"got {flight!r}")
     return {"steps": steps, "bound": bound, "flight_steps": flight}
 
 
