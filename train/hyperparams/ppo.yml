@@ -9,7 +9,7 @@ SupercavDepth-v0:
   # the fewest near misses (|α| above 0.95 α_S, the α-limit endings among them), then the
   # lowest nominal RMS (train/selection.py). Single runs of the recipe before ended up to 18 of
   # 5000 randomised validation episodes (the eight candidates validated so), and 1 of this one's
-  # 38 candidates is behind the PID on its nominal selection episodes; the choice keeps one
+  # 44 candidates is behind the PID on its nominal selection episodes; the choice keeps one
   # ahead of the PID that ends few. rl-zoo3 does not know this key (delete it there: one run).
   candidates: 2
   # The first three commands of every episode within ±0.4 of the rudder's authority in the
@@ -21,8 +21,8 @@ SupercavDepth-v0:
   # makes its fourth command bold to catch up (0.6 to 0.7 after three of 0.4, where α is already
   # high on those vehicles), and the kept runs of 13 seeds ended 10 of 65 000. Flown with the
   # fourth held too, the same trained networks end 0 of 65 000, for 0.2 to 0.3 mm of nominal
-  # margin over the PID; the kept runs of 19 seeds end 2 of 95 000 randomised validation
-  # episodes and 2 of 95 000 fresh ones. Trained with four, the policy makes the fifth bold
+  # margin over the PID; the kept runs of 22 seeds end 2 of 110 000 randomised validation
+  # episodes and 2 of 110 000 fresh ones. Trained with four, the policy makes the fifth bold
   # instead (docs/agents.md). rl-zoo3 does not know this key either.
   opening_limit: {steps: 3, bound: 0.4, flight_steps: 4}
   # 32 envs of 256 steps (8192 per update) and minibatches of 1024, on the native vector env (the
