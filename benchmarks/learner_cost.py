@@ -19,8 +19,8 @@ a ratio near 1 says the learner costs here what it costs on any small control ta
 line times a fixed reference (an Adam step of two 64×64 tanh MLPs on 1024 samples), so that
 figures taken while a machine's speed drifts can be compared.
 
-A PPO candidate of ``ppo.yml`` is its ``n_timesteps`` over the steps of one update (245 updates
-of 8192 steps); the script prints what its updates take at the measured rate, about nine tenths
+A PPO candidate of ``ppo.yml`` is its ``n_timesteps`` over the steps of one update; the script
+prints that count and what the updates take at the measured rate, about nine tenths
 of the whole when last compared (the rest: start-up, evaluations and checkpoints). The model
 timed is fresh, so its episodes end early, with more resets per step than late in training. A
 SAC candidate of ``sac.yml`` is 60 000 gradient steps at a minibatch of 256: ms per step × 60 is

@@ -17,9 +17,9 @@ SupercavDepth-v0:
   # baselines.OpeningLimit). They are chosen before the one-step-delayed observation shows how
   # much α the vehicle's rudder makes, and a bold opening took vehicles near the edge of the
   # randomisation box past the α-limit at step 3 to 5: without the limit the kept runs of 25 seeds
-  # ended 157 of 125 000 randomised validation episodes. Trained and flown with three, the policy
-  # makes its fourth command bold to catch up (0.6 to 0.7 after three of 0.4, where α is already
-  # high on those vehicles), and the kept runs of 13 seeds ended 10 of 65 000. Flown with the
+  # ended 157 of 125 000 randomised validation episodes. Trained and flown with three, the kept
+  # runs of 13 seeds ended 10 of 65 000, 8 of them after a fourth command made bold to catch up
+  # (0.63 to 0.73 after three of 0.4) on a vehicle whose α was already high. Flown with the
   # fourth held too, the same trained networks end 0 of 65 000, for 0.2 to 0.3 mm of nominal
   # margin over the PID; the kept runs of 22 seeds end 2 of 110 000 randomised validation
   # episodes and 2 of 110 000 fresh ones. Trained with four, the policy makes the fifth bold
